@@ -36,9 +36,11 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from .errors import ModelError
+from .flexible import WORK_SIZE
 from .joints import FREE, PRISMATIC
 
 # Prescribed-motion law kinds (``presc_kind``).
@@ -145,6 +147,7 @@ class Workspace(NamedTuple):
     gf: np.ndarray  # (6+ne_max,) M_b·γ_b + h_b − f_b scratch
     Kg: np.ndarray  # (ne_max, ne_max) geometric stiffness
     fa: np.ndarray  # (3,3) frame acceleration scratch: a0, ω̇, tmp
+    fw: np.ndarray  # (flexible.WORK_SIZE,) flexible-body kernel scratch
 
 
 def new_workspace(m: ModelArrays) -> Workspace:
@@ -160,7 +163,7 @@ def new_workspace(m: ModelArrays) -> Workspace:
         s6=np.zeros((4, 6)), Mb=np.zeros((6, 6)), sn=np.zeros(nv), eye3=np.eye(3),
         zero3=np.zeros(3), Mf=np.zeros((6 + m.ne_max, 6 + m.ne_max)),
         hf=np.zeros(6 + m.ne_max), ff=np.zeros(6 + m.ne_max), gf=np.zeros(6 + m.ne_max),
-        Kg=np.zeros((m.ne_max, m.ne_max)), fa=np.zeros((3, 3)),
+        Kg=np.zeros((m.ne_max, m.ne_max)), fa=np.zeros((3, 3)), fw=np.zeros(WORK_SIZE),
     )
 
 
@@ -188,6 +191,7 @@ class CompiledModel:
         self.user_motion = user_motion
         self.prescribed_names = list(prescribed_names)
         self.builder = builder
+        self._kernels: dict = {}
         for a in arrays:
             if isinstance(a, np.ndarray):
                 a.flags.writeable = False
@@ -208,6 +212,16 @@ class CompiledModel:
 
     def new_workspace(self) -> Workspace:
         return new_workspace(self.arrays)
+
+    def kernel(self, name: str):
+        """The compiled kernel ``name`` of :func:`mbs.integrate.kernel` for this model, looked
+        up once."""
+        if name not in self._kernels:
+            from .integrate import kernel
+
+            types_ = (numba.typeof(self.arrays), numba.typeof(self.new_workspace()))
+            self._kernels[name] = kernel(name, self.arrays, None, types_)
+        return self._kernels[name]
 
     def __repr__(self) -> str:
         return (f"CompiledModel({self.name!r}: {self.arrays.nb} bodies, nq={self.arrays.nq}, "

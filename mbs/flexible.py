@@ -70,10 +70,13 @@ in √kg·m.)
 
 Kernels
 -------
-All are ``@numba.njit(cache=True)`` functions of arrays; ``inv`` is the packed vector, ``ne``
-the number of modes, ``A`` (3, 3) body → world, ``omega`` (3,) body axes. Outputs are
-preallocated by the caller; ``flexible_*`` kernels overwrite theirs, ``add_*`` kernels add
-into a generalized force ``f`` of size ``6 + ne`` (rows ``[Ṙ; ω; η̇]``).
+All are numba functions of arrays; ``inv`` is the packed vector, ``ne`` the number of modes,
+``A`` (3, 3) body → world, ``omega`` (3,) body axes. Outputs are preallocated by the caller;
+``flexible_*`` kernels overwrite theirs, ``add_*`` kernels add into a generalized force ``f`` of
+size ``6 + ne`` (rows ``[Ṙ; ω; η̇]``). The ones on the engine's hot path
+(:func:`flexible_body_terms`, :func:`add_gravity_force`, :func:`add_elastic_force`,
+:func:`add_stiffening_force`) allocate nothing (``mbs.jit.hot``): they take a scratch vector
+``work`` of at least :data:`WORK_SIZE` entries.
 
 - :func:`flexible_body_terms` — ``M_b`` and ``h_b`` in one pass;
   :func:`flexible_mass_matrix`, :func:`flexible_quadratic_velocity` — one of them.
@@ -120,9 +123,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from .errors import ModelError
 from .fem import ModalBeam
+from .jit import hot
 
 __all__ = [
     "INVARIANT_FIELDS",
+    "WORK_SIZE",
     "FlexibleBodyData",
     "Invariants",
     "NodePoint",
@@ -160,19 +165,29 @@ def _field_shapes(ne: int) -> tuple[tuple[int, ...], ...]:
             (3, 3, ne, ne))
 
 
-@njit(cache=True)
+#: Entries of the scratch vector ``work`` the hot-path kernels need.
+WORK_SIZE = 48
+
+
+@hot(inline="always")
 def _offsets(ne):
-    """Start offsets of the 16 packed fields and the total size (17 entries)."""
+    """Start offsets of the 16 packed fields and the total size (a 17-tuple)."""
     n2 = ne * ne
-    sizes = (1, 3, 3 * ne, 3 * ne, 3 * n2, 9, 9 * ne, 9 * n2, 9, 3 * ne, n2, n2, n2,
-             3 * n2, 3 * n2, 9 * n2)
-    out = np.empty(17, dtype=np.int64)
-    acc = 0
-    for i in range(16):
-        out[i] = acc
-        acc += sizes[i]
-    out[16] = acc
-    return out
+    o2 = 4
+    o3 = o2 + 3 * ne
+    o4 = o3 + 3 * ne
+    o5 = o4 + 3 * n2
+    o6 = o5 + 9
+    o7 = o6 + 9 * ne
+    o8 = o7 + 9 * n2
+    o9 = o8 + 9
+    o10 = o9 + 3 * ne
+    o11 = o10 + n2
+    o12 = o11 + n2
+    o13 = o12 + n2
+    o14 = o13 + 3 * n2
+    o15 = o14 + 3 * n2
+    return (0, 1, o2, o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15, o15 + 9 * n2)
 
 
 def invariant_layout(ne: int) -> dict[str, tuple[int, tuple[int, ...]]]:
@@ -347,7 +362,7 @@ class FlexibleBodyData:
         A, eta = self._state(A, eta)
         g = _state_array(self.name, "g", g, (3,))
         out = np.zeros(6 + self.n_modes)
-        add_gravity_force(self.packed, self.n_modes, A, eta, g, out)
+        add_gravity_force(self.packed, self.n_modes, A, eta, g, out, np.empty(WORK_SIZE))
         return out
 
     def stiffening_matrix(self, a0: ArrayLike, alpha: ArrayLike, omega: ArrayLike) -> NDArray:
@@ -702,7 +717,7 @@ def flexible_body_from_beam(name: str, beam: ModalBeam, *,
 # --------------------------------------------------------------------------------------------
 # Numba kernels
 # --------------------------------------------------------------------------------------------
-@njit(cache=True)
+@hot(inline="always")
 def _views(inv, ne):
     o = _offsets(ne)
     n2 = ne * ne
@@ -719,36 +734,42 @@ def _views(inv, ne):
     return inv[0], c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me
 
 
-@njit(cache=True)
+@hot(inline="always")
 def _cross_into(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True)
-def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, want_mass=True,
+@hot()
+def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=True,
                         want_h=True):
     """``M_b(η)`` into ``Mb`` ((6+ne)²) and ``h_b(w, η)`` into ``hb`` (6+ne) from the packed
     invariants (FLEXIBLE_BODY.md, closed forms in the module docstring); ``O(ne²)`` per call.
 
     Rows and columns ``[Ṙ (world); ω (body axes); η̇]``. ``want_mass`` / ``want_h`` skip the
-    writing of either output (the skipped one is left untouched).
+    writing of either output (the skipped one is left untouched). ``work``: scratch of
+    :data:`WORK_SIZE` entries.
     """
     mass, c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me = _views(inv, ne)
     # S = c0 + C1·η;  T_i = P1_iᵀ + Σ_j η_j P2_ij;  P = P0 + Σ_i η_i (P1_i + T_i);  Q = Σ η̇_i T_i
-    S = np.empty(3)
+    S = work[0:3]
+    P = work[3:12].reshape((3, 3))
+    Q = work[12:21].reshape((3, 3))
+    Ti = work[21:30].reshape((3, 3))
+    v = work[30:33]  # C1·η̇
+    t1 = work[33:36]
+    t2 = work[36:39]
+    y = work[39:42]
     for a in range(3):
         acc = c0[a]
         for i in range(ne):
             acc += C1[a, i] * eta[i]
         S[a] = acc
-    P = np.empty((3, 3))
-    Q = np.zeros((3, 3))
     for a in range(3):
         for b in range(3):
             P[a, b] = P0[a, b]
-    Ti = np.empty((3, 3))
+            Q[a, b] = 0.0
     om2 = omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2]
     for i in range(ne):
         for a in range(3):
@@ -811,14 +832,11 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, want_mass=True,
             for j in range(ne):
                 Mb[6 + i, 6 + j] = Me[i, j]
     if want_h:
-        v = np.empty(3)  # C1·η̇
         for a in range(3):
             acc = 0.0
             for i in range(ne):
                 acc += C1[a, i] * etad[i]
             v[a] = acc
-        t1 = np.empty(3)
-        t2 = np.empty(3)
         _cross_into(omega, S, t1)
         _cross_into(omega, t1, t2)            # ω × (ω × S)
         _cross_into(omega, v, t1)             # ω × (C1 η̇)
@@ -827,7 +845,6 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, want_mass=True,
         for a in range(3):
             hb[a] = A[a, 0] * t2[0] + A[a, 1] * t2[1] + A[a, 2] * t2[2]
         # h_ω = −ω × (Pω) + 2 (tr Q ω − Q ω) + ω × (Jr ω + JPsi η̇)
-        y = np.empty(3)
         for a in range(3):
             acc = 0.0
             for b in range(3):
@@ -846,30 +863,32 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, want_mass=True,
 def flexible_mass_matrix(inv, ne, A, eta, Mb):
     """``M_b(η) = Σ m_k L_kᵀL_k + G_kᵀJ_kG_k`` into ``Mb`` ((6+ne) × (6+ne)), FLEXIBLE_BODY.md."""
     zero = np.zeros(3)
-    flexible_body_terms(inv, ne, A, zero, eta, np.zeros(ne), Mb, np.empty(6 + ne), True, False)
+    flexible_body_terms(inv, ne, A, zero, eta, np.zeros(ne), Mb, np.empty(6 + ne),
+                        np.empty(WORK_SIZE), True, False)
 
 
 @njit(cache=True)
 def flexible_quadratic_velocity(inv, ne, A, omega, eta, etad, hb):
     """``h_b = Σ m_k L_kᵀ(L̇_k w) + [0; Σ ω × (J_k ω_k); 0]`` into ``hb`` (6+ne),
     FLEXIBLE_BODY.md."""
-    flexible_body_terms(inv, ne, A, omega, eta, etad, np.empty((0, 0)), hb, False, True)
+    flexible_body_terms(inv, ne, A, omega, eta, etad, np.empty((0, 0)), hb, np.empty(WORK_SIZE),
+                        False, True)
 
 
-@njit(cache=True)
-def add_gravity_force(inv, ne, A, eta, g, f):
+@hot()
+def add_gravity_force(inv, ne, A, eta, g, f, work):
     """Add gravity's generalized force ``Σ_k L_kᵀ m_k g`` (world ``g`` [m/s²]) into ``f``:
-    ``[m g; S(η) × (Aᵀg); C1ᵀ Aᵀg]`` with ``S(η) = c0 + C1 η``."""
+    ``[m g; S(η) × (Aᵀg); C1ᵀ Aᵀg]`` with ``S(η) = c0 + C1 η`` (``work``: scratch)."""
     mass, c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me = _views(inv, ne)
-    gb = np.empty(3)
-    S = np.empty(3)
+    gb = work[0:3]
+    S = work[3:6]
+    t = work[6:9]
     for a in range(3):
         gb[a] = A[0, a] * g[0] + A[1, a] * g[1] + A[2, a] * g[2]
         acc = c0[a]
         for i in range(ne):
             acc += C1[a, i] * eta[i]
         S[a] = acc
-    t = np.empty(3)
     _cross_into(S, gb, t)
     for a in range(3):
         f[a] += mass * g[a]
@@ -878,7 +897,7 @@ def add_gravity_force(inv, ne, A, eta, g, f):
         f[6 + i] += C1[0, i] * gb[0] + C1[1, i] * gb[1] + C1[2, i] * gb[2]
 
 
-@njit(cache=True)
+@hot()
 def add_elastic_force(inv, ne, eta, etad, f):
     """Add the elastic and damping force ``−K_e η − D_e η̇`` into the modal rows ``f[6:]``."""
     o = _offsets(ne)
@@ -891,7 +910,7 @@ def add_elastic_force(inv, ne, eta, etad, f):
         f[6 + i] -= acc
 
 
-@njit(cache=True)
+@hot(inline="always")
 def _stiffening_views(inv, ne):
     o = _offsets(ne)
     n2 = ne * ne
@@ -917,12 +936,12 @@ def stiffening_matrix(inv, ne, a0, alpha, omega, Kg):
             Kg[p, q] = acc
 
 
-@njit(cache=True)
-def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f):
+@hot()
+def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
     """Add the geometric-stiffening force ``−K_g(a0, ω̇, ω)·η`` into the modal rows ``f[6:]``
-    (arguments as :func:`stiffening_matrix`)."""
+    (arguments as :func:`stiffening_matrix`; ``work``: scratch)."""
     Ka, Kal, Kom = _stiffening_views(inv, ne)
-    c = np.empty(9)
+    c = work[0:9]
     for i in range(3):
         for j in range(3):
             c[3 * i + j] = omega[i] * omega[j]

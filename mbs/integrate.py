@@ -271,8 +271,7 @@ _PY_FUNCS = {"rk4": _rk4_chunk, "dopri5": _dopri5_chunk, "evaluate": _evaluate, 
 _COMPILED: dict = {}
 
 
-def _signature(name: str, m, ws):
-    M, W = numba.typeof(m), numba.typeof(ws)
+def _signature(name: str, M, W):
     f1 = types.float64[::1]
     f2 = types.float64[:, ::1]
     F, U = USER_FORCE_TYPE, USER_MOTION_TYPE
@@ -299,16 +298,25 @@ def _genalpha_py():
     return _genalpha_chunk
 
 
-def kernel(name: str, m, ws):
-    """The compiled kernel ``name`` ("rk4", "dopri5", "evaluate", "rhs") for these argument
-    types, compiled (or loaded from numba's cache) on first use."""
-    key = (name, numba.typeof(m), numba.typeof(ws))
+def kernel(name: str, m, ws, argument_types: tuple | None = None):
+    """The compiled kernel ``name`` ("rk4", "dopri5", "genalpha", "evaluate", "rhs",
+    "project") for the types of the model arrays ``m`` and workspace ``ws``, compiled (or loaded
+    from numba's cache) on first use.
+
+    Returned is the compiled entry point itself, not the dispatcher: a call then unboxes the
+    arguments for the one signature instead of typing ~90 arrays anew (~0.2 ms a call).
+    ``argument_types``: ``(numba.typeof(m), numba.typeof(ws))`` when the caller has them
+    (:meth:`CompiledModel.kernel`).
+    """
+    types_ = argument_types or (numba.typeof(m), numba.typeof(ws))
+    key = (name, *types_)
     if key not in _COMPILED:
         py = _genalpha_py() if name == "genalpha" else _PY_FUNCS[name]
         disp = njit(cache=True)(py)
-        disp.compile(_signature(name, m, ws))
+        signature = _signature(name, *types_)
+        disp.compile(signature)
         disp.disable_compile()
-        _COMPILED[key] = disp
+        _COMPILED[key] = disp.get_overload(signature.args)
     return _COMPILED[key]
 
 
@@ -322,5 +330,5 @@ def user_functions(cm):
 def evaluate_kernel(cm, ws, t: float, y: np.ndarray) -> int:
     """Accelerations and reactions at state y = (q, v) into ``ws`` (status code)."""
     uf, um = user_functions(cm)
-    return int(kernel("evaluate", cm.arrays, ws)(cm.arrays, ws, uf, um, float(t),
-                                                  np.ascontiguousarray(y, dtype=float)))
+    return int(cm.kernel("evaluate")(cm.arrays, ws, uf, um, float(t),
+                                     np.ascontiguousarray(y, dtype=float)))

@@ -28,6 +28,7 @@ from .flexible import (
     add_stiffening_force,
     flexible_body_terms,
 )
+from .jit import hot
 from .joints import FREE, PRISMATIC, REVOLUTE
 from .seismic import sample_motion
 from .spatial import quat_derivative, quat_rotation_into
@@ -106,7 +107,7 @@ def combine_user_forces(functions: list):
 # --------------------------------------------------------------------------------------------
 # Prescribed motion laws
 # --------------------------------------------------------------------------------------------
-@njit(cache=True)
+@hot()
 def prescribed_motion(m, i, t, out, user_motion):
     """q, q̇, q̈ of prescribed coordinate ``i`` at time ``t`` into ``out[0:3]``."""
     kind = m.presc_kind[i]
@@ -178,7 +179,7 @@ def prescribed_motion(m, i, t, out, user_motion):
 # --------------------------------------------------------------------------------------------
 # Kinematics (recursive, root to leaves)
 # --------------------------------------------------------------------------------------------
-@njit(cache=True, inline="always")
+@hot(inline="always")
 def _node_marker(m, b, p, node, q, Rm, s3):
     """Marker on node ``node`` of flexible parent ``p``: s3[7] = s_k + Φ_k·η_p (parent axes),
     Rm = exp(θ̃)·A_pm with θ = Ψ_k·η_p (Rodrigues; the elastic rotation is small)."""
@@ -219,7 +220,7 @@ def _node_marker(m, b, p, node, q, Rm, s3):
         Rm[2, j] = r20 * Re[0, j] + r21 * Re[1, j] + r22 * Re[2, j]
 
 
-@njit(cache=True, inline="always")
+@hot(inline="always")
 def _node_rates(m, p, node, v, s3):
     """s3[5] = Φ_k·η̇_p and s3[7] = Ψ_k·η̇_p (parent axes) for node ``node`` of body ``p``."""
     ne = m.body_ne[p]
@@ -235,7 +236,7 @@ def _node_rates(m, p, node, v, s3):
         s3[7, a] = t
 
 
-@njit(cache=True)
+@hot()
 def kinematics(m, ws, q, v):
     """Poses r_b, A_b, Jacobians J_b, velocity-product accelerations γ_b and velocities w_b.
 
@@ -432,7 +433,7 @@ def kinematics(m, ws, q, v):
 # --------------------------------------------------------------------------------------------
 # Applied forces as body wrenches, then assembly
 # --------------------------------------------------------------------------------------------
-@njit(cache=True, inline="always")
+@hot(inline="always")
 def _add_point_force(A, f, body, u0, u1, u2, F0, F1, F2):
     """Add a world force F at body point u to the body wrench f_b = [F; u × (Aᵀ·F)]
     (body −1, the world, collects it in its unused slot)."""
@@ -447,7 +448,7 @@ def _add_point_force(A, f, body, u0, u1, u2, F0, F1, F2):
     f[body, 5] += u0 * fl1 - u1 * fl0
 
 
-@njit(cache=True)
+@hot()
 def applied_forces(m, ws, q, v):
     """Gravity and force elements: body wrenches into ``ws.f``, coordinate forces into ``ws.S``.
     Must follow :func:`kinematics` and precede :func:`assemble`. Points on the world use the
@@ -521,7 +522,7 @@ def applied_forces(m, ws, q, v):
         S[m.cf_v[e]] += acc
 
 
-@njit(cache=True)
+@hot()
 def _assemble_flexible(m, ws, b):
     """Add flexible body b (floating frame of reference, ``mbs.flexible``) to M, B and S.
 
@@ -543,12 +544,12 @@ def _assemble_flexible(m, ws, b):
     hf = ws.hf[:n6]
     ff = ws.ff[:n6]
     gf = ws.gf[:n6]
-    flexible_body_terms(inv, ne, A, om, eta, etad, Mf, hf, True, True)
+    flexible_body_terms(inv, ne, A, om, eta, etad, Mf, hf, ws.fw, True, True)
     for r in range(n6):
         ff[r] = 0.0
     for r in range(6):
         ff[r] = ws.f[b, r]
-    add_gravity_force(inv, ne, A, eta, m.gravity, ff)
+    add_gravity_force(inv, ne, A, eta, m.gravity, ff, ws.fw)
     add_elastic_force(inv, ne, eta, etad, ff)
     # frame acceleration for the stiffening: γ_b + J_b,P·q̈_P; a0 = Aᵀ(R̈ − g), α = ω̇
     fa = ws.fa
@@ -563,7 +564,7 @@ def _assemble_flexible(m, ws, b):
         fa[1, r] = ang
     for r in range(3):
         fa[0, r] = A[0, r] * fa[2, 0] + A[1, r] * fa[2, 1] + A[2, r] * fa[2, 2]
-    add_stiffening_force(inv, ne, fa[0], fa[1], om, eta, ff)
+    add_stiffening_force(inv, ne, fa[0], fa[1], om, eta, ff, ws.fw)
     for r in range(n6):
         acc = hf[r]
         for k in range(6):
@@ -603,7 +604,7 @@ def _assemble_flexible(m, ws, b):
         ws.S[i] += accs
 
 
-@njit(cache=True)
+@hot()
 def assemble(m, ws):
     """M = Σ J_bᵀ M_b J_b, B = Σ J_bᵀ (M_b γ_b + h_b), S += Σ J_bᵀ f_b (virtual work).
 
@@ -692,7 +693,7 @@ def assemble(m, ws):
             S[i] += acc
 
 
-@njit(cache=True, inline="always")
+@hot(inline="always")
 def equation_terms(m, ws, q, v):
     """M, B and S (without user forces) at (q, v) into the workspace."""
     kinematics(m, ws, q, v)
@@ -703,7 +704,7 @@ def equation_terms(m, ws, q, v):
 # --------------------------------------------------------------------------------------------
 # Partitioned solve (Eq. 13)
 # --------------------------------------------------------------------------------------------
-@njit(cache=True, inline="always")
+@hot(inline="always")
 def _cholesky_solve_free(m, ws):
     """Solve M_FF·q̈_F = rhs_F in place (rhs in ws.rhs at the free indices); False if M_FF is
     not positive definite."""
@@ -737,7 +738,7 @@ def _cholesky_solve_free(m, ws):
     return True
 
 
-@njit(cache=True, inline="always")
+@hot(inline="always")
 def accelerations(m, ws, t, y, user_force, user_motion):
     """q̈ (free from Eq. 13, prescribed from their laws) and the reactions S_P at state y.
 
@@ -784,7 +785,7 @@ def accelerations(m, ws, t, y, user_force, user_motion):
     return OK
 
 
-@njit(cache=True, inline="always")
+@hot()
 def state_derivative(m, ws, t, y, dy, user_force, user_motion):
     """dy = (q̇(q, v), q̈) for the state y = (q, v); quaternions follow q̇ = ½ q ⊗ (0, ω)."""
     status = accelerations(m, ws, t, y, user_force, user_motion)
@@ -802,7 +803,7 @@ def state_derivative(m, ws, t, y, dy, user_force, user_motion):
     return status
 
 
-@njit(cache=True, inline="always")
+@hot()
 def project_state(m, y, t, ws, user_motion):
     """After a step: prescribed coordinates exactly on their laws, quaternions of unit norm."""
     for i in range(m.presc_v.size):

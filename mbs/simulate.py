@@ -18,7 +18,6 @@ from .integrate import (
     I_NREJ,
     I_STATUS,
     I_STEPS,
-    kernel,
     user_functions,
 )
 from .kernels import MAX_STEPS, NON_FINITE, OK, SINGULAR_MASS, STEP_TOO_SMALL
@@ -130,13 +129,13 @@ def simulate(
     a = cm.arrays
     ws = cm.new_workspace()
     uf, um = user_functions(cm)
-    kernel("project", a, ws)(a, ws, uf, um, t0, y)  # prescribed laws and unit quaternions
+    cm.kernel("project")(a, ws, uf, um, t0, y)  # prescribed laws and unit quaternions
     ny = y.size
     nt = t_grid.size
     out_y = np.full((nt, ny), np.nan)
     out_qdd = np.full((nt, a.nv), np.nan)
     out_reac = np.full((nt, a.presc_v.size), np.nan)
-    ev = kernel("evaluate", a, ws)
+    ev = cm.kernel("evaluate")
     status0 = ev(a, ws, uf, um, t0, y)
     out_y[0] = y
     out_qdd[0] = ws.qdd
@@ -156,7 +155,7 @@ def simulate(
                 raise ValueError(f"h must be > 0 s for {method}, got {h}")
             per_out = max(1, int(round((span / n_out) / h)))
             h_step = (span / n_out) / per_out
-            chunk_kernel = kernel(method, a, ws)
+            chunk_kernel = cm.kernel(method)
             if method == "genalpha":
                 if a.quat_q.size:
                     raise ValueError("genalpha does not support free joints (quaternions) yet; "
@@ -169,7 +168,7 @@ def simulate(
                 info[7] = 0.0
         else:
             info[I_H] = min(1e-3 * span, max_step, span / n_out)
-            chunk_kernel = kernel("dopri5", a, ws)
+            chunk_kernel = cm.kernel("dopri5")
         bounds = np.unique(np.linspace(1, nt, min(chunks, nt - 1) + 1).astype(int))
         try:
             for c0, c1 in zip(bounds[:-1], bounds[1:], strict=False):
@@ -253,8 +252,8 @@ def _solve_ivp(cm, ws, uf, um, y0, t_grid, method, rtol, atol, max_step, out_y, 
     from scipy.integrate import solve_ivp
 
     a = cm.arrays
-    ev = kernel("evaluate", a, ws)
-    rhs = kernel("rhs", a, ws)
+    ev = cm.kernel("evaluate")
+    rhs = cm.kernel("rhs")
     dy = np.empty_like(y0)
 
     def fun(t, y):

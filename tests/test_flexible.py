@@ -17,6 +17,7 @@ from mbs.errors import ModelError
 from mbs.fem import beam_modes, tube_section
 from mbs.flexible import (
     INVARIANT_FIELDS,
+    WORK_SIZE,
     add_elastic_force,
     add_gravity_force,
     add_node_force,
@@ -39,6 +40,7 @@ from mbs.flexible import (
 from mbs.spatial import quat_derivative, quat_matrix
 
 RTOL = 1e-10
+WORK = np.full(WORK_SIZE, np.nan)  # scratch of the hot kernels: they must not read it unset
 
 
 def rel_err(a, b):
@@ -92,7 +94,7 @@ def test_mass_matrix_and_h_match_lumped_nodes(rng, n_nodes, ne):
             A, om, eta, etad = random_state(rng, ne)
             Mb = np.full((6 + ne, 6 + ne), np.nan)
             hb = np.full(6 + ne, np.nan)
-            flexible_body_terms(body.packed, ne, A, om, eta, etad, Mb, hb)
+            flexible_body_terms(body.packed, ne, A, om, eta, etad, Mb, hb, WORK)
             assert rel_err(Mb, reference_mass_matrix(body, A, eta)) < RTOL
             assert rel_err(hb, reference_quadratic_velocity(body, A, om, eta, etad)) < RTOL
             M2 = np.empty_like(Mb)
@@ -112,7 +114,7 @@ def test_gravity_force_matches_lumped_nodes(rng):
         A, _, eta, _ = random_state(rng, 3)
         g = rng.normal(size=3) * 9.81
         f = np.zeros(9)
-        add_gravity_force(body.packed, 3, A, eta, g, f)
+        add_gravity_force(body.packed, 3, A, eta, g, f, WORK)
         assert rel_err(f, reference_gravity_force(body, A, eta, g)) < RTOL
         np.testing.assert_allclose(body.gravity_force(A, eta, g), f, rtol=0, atol=0)
 
@@ -281,7 +283,7 @@ def test_stiffening_from_nodes_matches_node_by_node_axial_force(rng):
             np.testing.assert_array_equal(body.stiffening_matrix(a0, alpha, om), Kg)
             eta = rng.normal(size=ne)
             f = np.zeros(6 + ne)
-            add_stiffening_force(body.packed, ne, a0, alpha, om, eta, f)
+            add_stiffening_force(body.packed, ne, a0, alpha, om, eta, f, WORK)
             assert not f[:6].any()
             assert rel_err(f[6:], -ref @ eta) < RTOL
 
@@ -350,7 +352,7 @@ def test_free_floating_body_conserves_energy_and_angular_momentum():
     def rhs(t, y):
         qu, eta, w = y[3:7], y[7:7 + ne], y[7 + ne:]
         A = quat_matrix(qu[0], qu[1], qu[2], qu[3])
-        flexible_body_terms(inv, ne, A, w[3:6], eta, w[6:], Mb, hb)
+        flexible_body_terms(inv, ne, A, w[3:6], eta, w[6:], Mb, hb, WORK)
         f[:] = 0.0
         add_elastic_force(inv, ne, eta, w[6:], f)
         quat_derivative(qu, w[3:6], qd)
@@ -393,7 +395,7 @@ def test_large_body_matches_reference(rng):
     A, om, eta, etad = random_state(rng, 3)
     Mb = np.empty((9, 9))
     hb = np.empty(9)
-    flexible_body_terms(body.packed, 3, A, om, eta, etad, Mb, hb)
+    flexible_body_terms(body.packed, 3, A, om, eta, etad, Mb, hb, WORK)
     assert body.packed.size == invariant_layout(3)["size"][0]  # no node-sized storage
     assert rel_err(Mb, reference_mass_matrix(body, A, eta)) < RTOL
     assert rel_err(hb, reference_quadratic_velocity(body, A, om, eta, etad)) < RTOL
