@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 from .errors import ModelError
+from .simulate import METHODS
 from .sweep import add_sweep_parser, cmd_sweep
 
 EXIT_USAGE = 2
@@ -190,8 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--t-end", type=float)
     r.add_argument("--out")
-    r.add_argument("--method", choices=["dopri5", "rk4", "genalpha", "RK45", "DOP853",
-                                        "LSODA", "Radau", "BDF"])
+    r.add_argument("--method", choices=list(METHODS))
     r.add_argument("--no-progress", action="store_true")
     r.add_argument("--no-plots", action="store_true")
     r.add_argument("--no-viewer", action="store_true")

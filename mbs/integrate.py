@@ -1,8 +1,8 @@
 """Time integrators as numba loops over one chunk of output samples.
 
-``rk4_chunk`` (classic fixed-step Runge–Kutta) and ``dopri5_chunk`` (Dormand–Prince 5(4) with
-error control and the 4th-order dense output of Hairer, Nørsett & Wanner, *Solving ODE I*,
-II.5–II.6) advance the state y = (q, v) and write, at each output time, the state, the
+``_rk4_chunk`` (classic fixed-step Runge–Kutta) and ``_embedded_rk_chunk`` (Dormand–Prince 5(4)
+or 8(5,3) with error control and dense output, Hairer, Nørsett & Wanner, *Solving ODE I*,
+II.5–II.6 and II.10) advance the state y = (q, v) and write, at each output time, the state, the
 accelerations and the reactions of the prescribed coordinates. The Python driver
 (:func:`mbs.simulate`) calls them chunk by chunk, so that progress and Ctrl-C act between chunks
 and what was computed before a failure is kept.
@@ -17,6 +17,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 from numba import njit, types
+from scipy.integrate._ivp import dop853_coefficients
 
 from .kernels import (
     MAX_STEPS,
@@ -123,20 +124,42 @@ DP_E = np.array([71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 /
 DP_D = np.array([-12715105075.0 / 11282082432.0, 0.0, 87487479700.0 / 32700410799.0,
                  -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0,
                  -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0])
+# Dormand–Prince 8(5,3) (Hairer, Nørsett & Wanner, II.10; the coefficients of Hairer's DOP853
+# as scipy publishes them): 12 stages, row 12 of A is the 8th-order solution (FSAL stage),
+# rows 13–15 the three extra stages of the 7th-degree dense output, E5/E3 the 5th- and
+# 3rd-order error weights, D the dense-output weights of those stages.
+D8_C = np.ascontiguousarray(dop853_coefficients.C[:16], dtype=float)
+D8_A = np.ascontiguousarray(dop853_coefficients.A, dtype=float)
+D8_E5 = np.ascontiguousarray(dop853_coefficients.E5, dtype=float)
+D8_E3 = np.ascontiguousarray(dop853_coefficients.E3, dtype=float)
+D8_D = np.ascontiguousarray(dop853_coefficients.D, dtype=float)
 
 
-def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_y, out_qdd,
-                  out_reac, info):
-    """Adaptive Dormand–Prince 5(4) from ``t0`` through the output times ``t_out`` (> t0).
+def _embedded_rk_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_y,
+                       out_qdd, out_reac, info, order8):
+    """Adaptive Dormand–Prince from ``t0`` through the output times ``t_out`` (> t0): the 5(4)
+    pair with its 4th-order dense output (DOPRI5), or with ``order8`` the 8(5,3) triple with
+    its 7th-order dense output (DOP853).
 
-    Error norm: RMS of e_i / (atol + rtol·max(|y_i|, |y_new,i|)) over the free coordinates
-    (prescribed ones follow their laws exactly). ``info[I_H]`` carries the step size in and out.
-    Stages run in one loop (one inlined right-hand side); K[6] = f(t + h, y_new) is reused as
-    the next step's K[0] (first same as last).
+    Error norm: RMS over the free coordinates (prescribed ones follow their laws exactly) of
+    e_i / (atol + rtol·max(|y_i|, |y_new,i|)), with e the 4th-order error estimate (DOPRI5) or
+    DOP853's blend ‖e5‖² / √(‖e5‖² + 0.01·‖e3‖²); the step changes by 0.9·err^(−1/(p+1)), p = 4
+    or 7, within [0.2, 10]. ``info[I_H]`` carries the step size in and out. Stages run in one
+    loop (one inlined right-hand side); the last stage, f(t + h, y_new), is reused as the next
+    step's first (first same as last).
     """
     ny = y.size
     nq = m.nq
-    K = np.empty((7, ny))
+    if order8:
+        A, C, E, E3 = D8_A, D8_C, D8_E5, D8_E3
+        n_stages = 13
+        exponent = -1.0 / 8.0
+    else:
+        A, C, E, E3 = DP_A, DP_C, DP_E, DP_E
+        n_stages = 7
+        exponent = -1.0 / 5.0
+    K = np.empty((16, ny))
+    F = np.empty((7, ny))  # DOP853 dense-output coefficients of the current step
     yt = np.empty(ny)
     yo = np.empty(ny)
     weight = np.ones(ny)
@@ -167,15 +190,15 @@ def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
             status = STEP_TOO_SMALL
             break
         s_worst = OK
-        for s in range(7):
+        for s in range(n_stages):
             if s == 0 and have_k0:
                 continue
             for i in range(ny):
                 acc = y[i]
                 for j in range(s):
-                    acc += h * DP_A[s, j] * K[j, i]
+                    acc += h * A[s, j] * K[j, i]
                 yt[i] = acc
-            st = state_derivative(m, ws, t + DP_C[s] * h, yt, K[s], uf, um)
+            st = state_derivative(m, ws, t + C[s] * h, yt, K[s], uf, um)
             nfev += 1
             if s == 0:
                 have_k0 = True
@@ -189,18 +212,25 @@ def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
         if s_worst == SINGULAR_MASS:
             status = SINGULAR_MASS
             break
-        # yt now holds y_new (stage 6 is evaluated at the 5th-order solution)
+        # yt now holds y_new (the last stage is evaluated at the solution)
         err = 0.0
+        err3 = 0.0
         finite = s_worst == OK
         for i in range(ny):
             e = 0.0
-            for j in range(7):
-                e += DP_E[j] * K[j, i]
+            e3 = 0.0
+            for j in range(n_stages):
+                e += E[j] * K[j, i]
+                e3 += E3[j] * K[j, i]
             sc = atol + rtol * max(abs(y[i]), abs(yt[i]))
-            err += weight[i] * (h * e / sc) ** 2
+            err += weight[i] * (e / sc) ** 2
+            err3 += weight[i] * (e3 / sc) ** 2
             if not np.isfinite(yt[i]):
                 finite = False
-        err = np.sqrt(err / nfree)
+        if order8:
+            err = h * err / np.sqrt((err + 0.01 * err3) * nfree) if err + err3 > 0.0 else 0.0
+        else:
+            err = h * np.sqrt(err / nfree)
         if not finite or not np.isfinite(err):
             if h > 1e-10 * max(1.0, abs(t)):
                 h *= 0.1
@@ -208,31 +238,61 @@ def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
                 steps += 1
                 continue
             bad = _first_non_finite(yt)
-            info[I_BAD] = bad if bad >= 0 else _first_non_finite(K[6])
+            info[I_BAD] = bad if bad >= 0 else _first_non_finite(K[n_stages - 1])
             status = NON_FINITE
             break
         steps += 1
         if err <= 1.0:
             t_new = t + h
+            last = n_stages - 1
+            dense_ready = False
             # dense output for the output times in (t, t_new]
             while nout < t_out.size and t_out[nout] <= t_new * (1.0 + 1e-15) + 1e-300:
                 th = (t_out[nout] - t) / h
                 th1 = 1.0 - th
-                for i in range(ny):
-                    r2 = yt[i] - y[i]
-                    r3 = h * K[0, i] - r2
-                    r4 = r2 - h * K[6, i] - r3
-                    r5 = 0.0
-                    for j in range(7):
-                        r5 += DP_D[j] * K[j, i]
-                    yo[i] = y[i] + th * (r2 + th1 * (r3 + th * (r4 + th1 * h * r5)))
+                if order8:
+                    if not dense_ready:
+                        # three more stages, then F = [Δy, h·f0 − Δy, 2Δy − h(f0 + f1), h·D·K]
+                        for s in range(13, 16):
+                            for i in range(ny):
+                                acc = y[i]
+                                for j in range(s):
+                                    acc += h * A[s, j] * K[j, i]
+                                yo[i] = acc
+                            state_derivative(m, ws, t + C[s] * h, yo, K[s], uf, um)
+                            nfev += 1
+                        for i in range(ny):
+                            dyi = yt[i] - y[i]
+                            F[0, i] = dyi
+                            F[1, i] = h * K[0, i] - dyi
+                            F[2, i] = 2.0 * dyi - h * (K[last, i] + K[0, i])
+                            for r in range(4):
+                                acc = 0.0
+                                for j in range(16):
+                                    acc += D8_D[r, j] * K[j, i]
+                                F[3 + r, i] = h * acc
+                        dense_ready = True
+                    for i in range(ny):
+                        acc = 0.0
+                        for r in range(6, -1, -1):  # Horner in θ and 1 − θ alternately
+                            acc = (acc + F[r, i]) * (th if r % 2 == 0 else th1)
+                        yo[i] = y[i] + acc
+                else:
+                    for i in range(ny):
+                        r2 = yt[i] - y[i]
+                        r3 = h * K[0, i] - r2
+                        r4 = r2 - h * K[last, i] - r3
+                        r5 = 0.0
+                        for j in range(7):
+                            r5 += DP_D[j] * K[j, i]
+                        yo[i] = y[i] + th * (r2 + th1 * (r3 + th * (r4 + th1 * h * r5)))
                 project_state(m, yo, t_out[nout], ws, um)
                 _record(m, ws, uf, um, t_out[nout], yo, nout, out_y, out_qdd, out_reac)
                 nfev += 1
                 nout += 1
             for i in range(ny):
                 y[i] = yt[i]
-                K[0, i] = K[6, i]
+                K[0, i] = K[last, i]
             t = t_new
             project_state(m, y, t, ws, um)
             bad = _first_non_finite(y)
@@ -240,11 +300,11 @@ def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
                 info[I_BAD] = bad
                 status = NON_FINITE
                 break
-            fac = 0.9 * err ** -0.2 if err > 0 else 10.0
+            fac = 0.9 * err ** exponent if err > 0 else 10.0
             h *= min(10.0, max(0.2, fac))
         else:
             nrej += 1
-            h *= max(0.2, 0.9 * err ** -0.2)
+            h *= max(0.2, 0.9 * err ** exponent)
     info[I_STATUS] = status
     info[I_NOUT] = nout
     info[I_STEPS] += steps
@@ -266,8 +326,8 @@ def _rhs(m, ws, uf, um, t, y, dy):
     return state_derivative(m, ws, t, y, dy, uf, um)
 
 
-_PY_FUNCS = {"rk4": _rk4_chunk, "dopri5": _dopri5_chunk, "evaluate": _evaluate, "rhs": _rhs,
-             "project": _project}
+_PY_FUNCS = {"rk4": _rk4_chunk, "embedded": _embedded_rk_chunk, "evaluate": _evaluate,
+             "rhs": _rhs, "project": _project}
 _COMPILED: dict = {}
 
 
@@ -278,9 +338,9 @@ def _signature(name: str, M, W):
     if name == "rk4":
         return types.void(M, W, F, U, f1, types.float64, types.float64, types.int64,
                           types.int64, f2, f2, f2, f1)
-    if name == "dopri5":
+    if name == "embedded":
         return types.void(M, W, F, U, f1, types.float64, f1, types.float64, types.float64,
-                          types.float64, types.int64, f2, f2, f2, f1)
+                          types.float64, types.int64, f2, f2, f2, f1, types.boolean)
     if name == "genalpha":
         return types.void(M, W, F, U, f1, f1, f1, types.float64, types.float64, types.int64,
                           types.int64, types.float64, types.float64, types.int64, f2, f2, f2,
@@ -299,9 +359,9 @@ def _genalpha_py():
 
 
 def kernel(name: str, m, ws, argument_types: tuple | None = None):
-    """The compiled kernel ``name`` ("rk4", "dopri5", "genalpha", "evaluate", "rhs",
-    "project") for the types of the model arrays ``m`` and workspace ``ws``, compiled (or loaded
-    from numba's cache) on first use.
+    """The compiled kernel ``name`` ("rk4", "embedded" (dopri5, dop853), "genalpha",
+    "evaluate", "rhs", "project") for the types of the model arrays ``m`` and workspace
+    ``ws``, compiled (or loaded from numba's cache) on first use.
 
     Returned is the compiled entry point itself, not the dispatcher: a call then unboxes the
     arguments for the one signature instead of typing ~90 arrays anew (~0.2 ms a call).

@@ -23,7 +23,7 @@ from .integrate import (
 from .kernels import MAX_STEPS, NON_FINITE, OK, SINGULAR_MASS, STEP_TOO_SMALL
 from .result import Result
 
-METHODS = ("dopri5", "rk4", "genalpha", "RK45", "DOP853", "LSODA", "Radau", "BDF")
+METHODS = ("dopri5", "dop853", "rk4", "genalpha", "RK45", "DOP853", "LSODA", "Radau", "BDF")
 
 
 class _Progress:
@@ -102,6 +102,8 @@ def simulate(
     """Integrate ``model`` (an :class:`mbs.Model` or compiled model) from ``t0`` to ``t_end`` [s].
 
     ``method``: "dopri5" (adaptive Dormand–Prince 5(4), numba; ``rtol``/``atol``, ``max_step``),
+    "dop853" (adaptive Dormand–Prince 8(5,3), numba, same options: fewer evaluations at
+    moderate to tight tolerances),
     "rk4" (fixed step ``h`` [s], numba), or a ``scipy.integrate.solve_ivp`` method ("RK45",
     "DOP853", "LSODA", "Radau", "BDF") on the same compiled right-hand side, for cross-checks,
     or "genalpha" (implicit generalized-α, fixed step ``h``, spectral radius ``rho_inf``,
@@ -147,7 +149,7 @@ def simulate(
     status, message = 0, "The solver successfully reached the end of the integration interval."
     if status0 != OK:
         status, message = -1, _failure_message(cm, status0, t0, info)
-    elif method in ("dopri5", "rk4", "genalpha"):
+    elif method in ("dopri5", "dop853", "rk4", "genalpha"):
         if method in ("rk4", "genalpha"):
             if h is None:
                 h = dt_out / 10.0
@@ -168,7 +170,7 @@ def simulate(
                 info[7] = 0.0
         else:
             info[I_H] = min(1e-3 * span, max_step, span / n_out)
-            chunk_kernel = cm.kernel("dopri5")
+            chunk_kernel = cm.kernel("embedded")
         bounds = np.unique(np.linspace(1, nt, min(chunks, nt - 1) + 1).astype(int))
         try:
             for c0, c1 in zip(bounds[:-1], bounds[1:], strict=False):
@@ -185,7 +187,8 @@ def simulate(
                 else:
                     chunk_kernel(a, ws, uf, um, y, t_start, t_grid[c0:c1], rtol, atol,
                                  float(max_step), int(max_steps - info[I_STEPS]),
-                                 out_y[c0:c1], out_qdd[c0:c1], out_reac[c0:c1], info)
+                                 out_y[c0:c1], out_qdd[c0:c1], out_reac[c0:c1], info,
+                                 method == "dop853")
                 filled = c0 + int(info[I_NOUT])
                 prog.update(t_grid[filled - 1])
                 if int(info[I_STATUS]) != OK:

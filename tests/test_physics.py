@@ -18,14 +18,38 @@ def oscillator(k=40.0, m=2.5, x0=0.1):
     return model, np.sqrt(k / m)
 
 
-def test_dopri5_dense_output_matches_closed_form():
+@pytest.mark.parametrize("method, rtol", [("dopri5", 1e-11), ("dop853", 1e-10)])
+def test_dense_output_matches_closed_form(method, rtol):
+    """Outputs every 13 ms; dop853 takes steps of several outputs, so that its dense output,
+    not its step ends, is what is compared."""
     model, w = oscillator()
-    r = mbs.simulate(model, 10.0, dt_out=0.013, rtol=1e-11, atol=1e-13)
+    r = mbs.simulate(model, 10.0, method=method, dt_out=0.013, rtol=rtol, atol=rtol * 1e-2)
     assert r.success
+    if method == "dop853":
+        assert r.nsteps < r.t.size / 2
     exact = 0.1 * np.cos(w * r.t)
     assert np.abs(r.coord("x") - exact).max() < 1e-9  # 1e-8 of the amplitude
     assert np.abs(r.coord("x", 1) + 0.1 * w * np.sin(w * r.t)).max() < 1e-8
     assert np.abs(r.coord("x", 2) + 0.1 * w**2 * np.cos(w * r.t)).max() < 1e-7
+
+
+def test_dop853_steps_like_scipys_dop853_on_the_same_right_hand_side():
+    """The numba DOP853 against scipy's (a separate implementation of Hairer's method) on the
+    rotor_column run-up: same accuracy, within 3 % of its evaluations, and the engine's
+    higher-order method needs fewer evaluations than its 5th-order one."""
+    from models import rotor_column as rc
+
+    cm = rc.build().compile()
+    kw = {"dt_out": 5.0, "rtol": 1e-7, "atol": 1e-9, "progress": False}
+    ref = mbs.simulate(cm, 5.0, rtol=1e-12, atol=1e-14, dt_out=5.0, progress=False)
+    ours = mbs.simulate(cm, 5.0, method="dop853", **kw)
+    theirs = mbs.simulate(cm, 5.0, method="DOP853", **kw)
+    fifth = mbs.simulate(cm, 5.0, method="dopri5", **kw)
+    assert abs(ours.nfev - theirs.nfev) < 0.03 * theirs.nfev
+    err = np.abs(ours.qd[-1] - ref.qd[-1]).max()
+    assert err < 2.0 * np.abs(theirs.qd[-1] - ref.qd[-1]).max() + 1e-12
+    assert err < 1e-5
+    assert ours.nfev < 0.7 * fifth.nfev
 
 
 def test_rk4_is_fourth_order():
