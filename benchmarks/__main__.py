@@ -2,12 +2,12 @@
 
 Everything runs in one process, each engine after its JIT warm-up, side by side:
 
-1. ``rotor_column`` 20 s run-up (τ = 1.7): mbs (dopri5, generalized-α) against scipy's LSODA and
-   DOP853 on the hand-coded numpy Eq. 3 (:mod:`benchmarks.bench_rotor_column`) and against
+1. ``rotor_column`` 20 s run-up (τ = 1.7): mbs (dopri5, dop853, generalized-α) against scipy's
+   LSODA and DOP853 on the hand-coded numpy Eq. 3 (:mod:`benchmarks.bench_rotor_column`) and against
    Exudyn built from its own items (:mod:`benchmarks.bench_peers`), every method at the loosest
    setting that keeps |ΔΩ(20 s)| < 1e-3 rad/s against DOP853 at rtol 1e-12;
-2. ``wind_turbine`` earthquake (10 s), when that model imports: explicit dopri5 against implicit
-   generalized-α at the accuracy of :mod:`benchmarks.bench_wind_turbine`;
+2. ``wind_turbine`` earthquake (10 s), when that model imports: explicit dopri5 and dop853
+   against implicit generalized-α at the accuracy of :mod:`benchmarks.bench_wind_turbine`;
 3. forward dynamics of N-link chains, mbs against Pinocchio (:mod:`benchmarks.bench_chain`);
 4. start-up: import, JIT compile cold and warm, a whole job (:mod:`benchmarks.bench_startup`).
 
@@ -33,12 +33,13 @@ from .common import machine, peer_versions, table, time_rows
 COLUMNS = ["model", "integrator", "setting", "wall [s]", "× real time", "steps", "rhs evals",
            "µs per eval", "ΔΩ error [rad/s]", "speed-up vs LSODA"]
 TARGETS = {"lsoda": 30.0, "chain16": 2.0, "turbine": 100.0}
+MBS_EXPLICIT = ("mbs dopri5 (numba)", "mbs dop853 (numba)")
 TURBINE_STEPS = [2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4]  # generalized-α step sizes [s]
 
 
 def turbine(quick: bool = False, t_end: float | None = None, repeat: int | None = None,
             timed: bool = True) -> dict:
-    """The ``wind_turbine`` earthquake scenario: explicit dopri5 against implicit
+    """The ``wind_turbine`` earthquake scenario: explicit dopri5 and dop853 against implicit
     generalized-α, each at the loosest setting of its ladder that meets the accuracy of
     :mod:`benchmarks.bench_wind_turbine` (|ΔΩ(t_end)| < 1e-4 rad/s, tower-top displacement
     within 1e-3 of its peak over the run, against dopri5 at rtol 1e-11); rows in the format
@@ -59,11 +60,13 @@ def turbine(quick: bool = False, t_end: float | None = None, repeat: int | None 
         return mbs.simulate(cm, t_end, method=method, dt_out=bw.DT_OUT, progress=False, **kw)
 
     sim("dopri5", 1e-4)  # warm-up (JIT or cache load)
+    sim("dop853", 1e-4)
     mbs.simulate(cm, 0.05, method="genalpha", h=1e-3, dt_out=bw.DT_OUT, progress=False)
     ref = mbs.simulate(cm, t_end, dt_out=bw.DT_OUT, rtol=1e-11, atol=1e-14, progress=False)
     rows = []
     for method, ladder, label, key in (
             ("dopri5", bw.RTOLS, "mbs dopri5 (explicit)", "rtol"),
+            ("dop853", bw.RTOLS, "mbs dop853 (explicit)", "rtol"),
             ("genalpha", TURBINE_STEPS, "mbs generalized-α (implicit)", "h")):
         for setting in ladder:
             res = sim(method, setting)
@@ -101,21 +104,27 @@ def _verdict(ok: bool) -> str:
 def targets(rotor_rows, peers, turbine_out, chain, startup) -> list[str]:
     """One line per target: the figure, reached or not, and the figures that explain it."""
     lines = []
-    m = _row(rotor_rows, "mbs dopri5 (numba)")
+    explicit = [r for r in rotor_rows if r["integrator"] in MBS_EXPLICIT]
+    m = min(explicit, key=lambda r: r["wall [s]"])
     lsoda = _row(rotor_rows, "scipy LSODA on numpy Eq. 3")
     s = m["speed-up vs LSODA"]
     lines.append(
-        f"- rotor_column, mbs dopri5 ≥ {TARGETS['lsoda']:g}× LSODA: {s:.2f}× — "
-        f"{_verdict(s >= TARGETS['lsoda'])}. At equal accuracy mbs takes {m['rhs evals']} "
-        f"evaluations at {m['µs per eval']:.1f} µs each (inside numba, integrator included), "
-        f"LSODA {lsoda['rhs evals']} evaluations of the 8-line numpy Eq. 3 at "
+        f"- rotor_column, mbs ≥ {TARGETS['lsoda']:g}× LSODA: {s:.2f}× with "
+        f"{m['integrator'].replace(' (numba)', '')} — {_verdict(s >= TARGETS['lsoda'])}. At "
+        f"equal accuracy mbs takes {m['rhs evals']} evaluations at {m['µs per eval']:.2f} µs "
+        f"each (inside numba, integrator and call from Python included), LSODA "
+        f"{lsoda['rhs evals']} evaluations of the 8-line numpy Eq. 3 at "
         f"{lsoda['µs per eval']:.1f} µs each: a 30× lead would need ≈ "
-        f"{lsoda['wall [s]'] / TARGETS['lsoda'] / m['rhs evals'] * 1e6:.2f} µs per evaluation.")
+        f"{lsoda['wall [s]'] / TARGETS['lsoda'] / m['rhs evals'] * 1e6:.2f} µs per evaluation, "
+        "a fifth of the arithmetic of one evaluation of this 4-body model "
+        "(`python -m benchmarks.bench_chain` gives the kernels' costs).")
     if "skipped" in peers:
         lines.append(f"- faster than Exudyn: not measured — {peers['skipped']}.")
     else:
         pairs = [("Exudyn DOPRI5, python drive", "mbs dopri5 (numba)"),
                  ("Exudyn DOPRI5, symbolic drive", "mbs dopri5 (numba)"),
+                 ("Exudyn DOPRI5, python drive", "mbs dop853 (numba)"),
+                 ("Exudyn DOPRI5, symbolic drive", "mbs dop853 (numba)"),
                  ("Exudyn generalized-α, python drive", "mbs generalized-α (numba)"),
                  ("Exudyn generalized-α, symbolic drive", "mbs generalized-α (numba)")]
         parts = []
@@ -132,7 +141,7 @@ def targets(rotor_rows, peers, turbine_out, chain, startup) -> list[str]:
             f"is faster): {'; '.join(parts)} — {_verdict(ok)}. Exudyn's DOPRI5 costs "
             f"{e['µs per eval']:.1f} µs per evaluation with the drive in Python, "
             f"{es['µs per eval']:.2f} µs with it as a symbolic (C++) function; mbs "
-            f"{m['µs per eval']:.1f} µs.")
+            f"{m['µs per eval']:.2f} µs.")
     rows = {r["N"]: r for r in chain["rows"]}
     if "skipped" in chain or 16 not in rows:
         lines.append(f"- 16-link chain within {TARGETS['chain16']:g}× of Pinocchio: not "
@@ -145,8 +154,7 @@ def targets(rotor_rows, peers, turbine_out, chain, startup) -> list[str]:
             f"{r['Pinocchio aba [µs/call]']:.1f} µs per call) — "
             f"{_verdict(r['mbs / Pinocchio'] <= TARGETS['chain16'])}. mbs forms the full "
             "mass matrix by virtual work (Σ J_bᵀ M_b J_b over the bodies' support, O(N²)–O(N³)) "
-            "and factors it, where ABA is O(N); the cost of a small chain is dominated by a "
-            "fixed cost per evaluation, see N = 4.")
+            "and factors it, where ABA is O(N): the ratio grows with N (see N = 64).")
     if "skipped" in turbine_out:
         lines.append(f"- wind turbine ≥ {TARGETS['turbine']:g}× real time: not measured — "
                      f"{turbine_out['skipped']}.")
@@ -213,7 +221,8 @@ def report(quick: bool = False) -> str:
     else:
         out += ["", f"wind_turbine: the earthquake scenario (0.2·G·π·cos πt for 5 s during the "
                 f"run-up), {turbine_out['t_end']:g} s, each integrator at the loosest setting "
-                "(dopri5 rtol 1e-3 … 1e-9, atol = rtol·1e-3; generalized-α h 2 ms … 0.1 ms) with "
+                "(dopri5 and dop853 rtol 1e-3 … 1e-9, atol = rtol·1e-3; generalized-α h 2 ms … "
+                "0.1 ms) with "
                 "|ΔΩ(t_end)| < 1e-4 rad/s and the side–side tower-top displacement within 1e-3 "
                 "of its peak over the run, against dopri5 at rtol 1e-11 (the accuracy of "
                 "`python -m benchmarks.bench_wind_turbine`)."]

@@ -1,11 +1,12 @@
 """The 20 s run-up of ``rotor_column`` (τ = 1.7): mbs against scipy on the hand-coded Eq. 3.
 
-Accuracy is the final rotor speed against a tight-tolerance reference (DOP853 on Eq. 3, rtol
-1e-12); each method runs at the loosest setting of a ladder (rtol 1e-2 … 1e-10 for the adaptive
-methods, h 20 ms … 0.5 ms for generalized-α) that keeps |ΔΩ(20 s)| < 1e-3 rad/s. All timings
-in one process, after JIT warm-up, best of ``repeat`` rounds that time every method in turn.
-The scipy methods are stepped through their solver classes (what ``solve_ivp`` does) so that
-their steps can be counted.
+mbs runs dopri5, dop853 and generalized-α. Accuracy is the final rotor speed against a
+tight-tolerance reference (DOP853 on Eq. 3, rtol 1e-12); each method runs at the loosest
+setting of a ladder (rtol 1e-2 … 1e-10 for the adaptive methods, h 20 ms … 0.5 ms for
+generalized-α) that keeps |ΔΩ(20 s)| < 1e-3 rad/s. All timings in one process, after JIT
+warm-up, best of ``repeat`` rounds that time every method in turn. The scipy methods are
+stepped through their solver classes (what ``solve_ivp`` does) so that their steps can be
+counted.
 
     python -m benchmarks.bench_rotor_column [--quick]
 """
@@ -74,6 +75,7 @@ def run(quick: bool = False, t_end: float = T_END, repeat: int | None = None,
     ref_omega = float(ref[7])
     cm = rc.build().compile()
     mbs_run(cm, 1e-6, t_end=min(t_end, 0.1))  # JIT warm-up (or numba cache load)
+    mbs_run(cm, 1e-6, "dop853", t_end=min(t_end, 0.1))
     mbs_run(cm, 1e-2, "genalpha", t_end=min(t_end, 0.1))
     rows = []
 
@@ -81,6 +83,7 @@ def run(quick: bool = False, t_end: float = T_END, repeat: int | None = None,
         return abs(r.coord("q4", 1)[-1] - ref_omega)
 
     for method, ladder, label, key in (("dopri5", TOLS, "mbs dopri5 (numba)", "rtol"),
+                                       ("dop853", TOLS, "mbs dop853 (numba)", "rtol"),
                                        ("genalpha", STEPS, "mbs generalized-α (numba)", "h")):
         setting, res, err = loosest(lambda s, m=method: mbs_run(cm, s, m, t_end),
                                     omega_error, ladder, ACCURACY)

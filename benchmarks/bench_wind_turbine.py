@@ -1,5 +1,5 @@
 """The wind_turbine earthquake scenario, 10 s simulated: wall time, ratio to real time, steps and
-right-hand-side evaluations of the explicit integrators (dopri5, rk4).
+right-hand-side evaluations of the explicit integrators (dopri5, dop853, rk4).
 
 Accuracy is measured against a tight reference (dopri5 at rtol 1e-11): the rotor speed at
 10 s and the tower-top displacement (side–side, relative to the base) over the run. Each
@@ -79,10 +79,12 @@ def cold_start_seconds() -> float:
 def run(quick: bool = False) -> dict:
     cm = wt.compiled({}, "earthquake")
     run_method(cm, "dopri5", 1e-6)  # JIT warm-up
+    run_method(cm, "dop853", 1e-6)
     run_method(cm, "rk4", 1e-2)
     ref = mbs.simulate(cm, T_END, dt_out=DT_OUT, rtol=1e-11, atol=1e-14, progress=False)
     rows = []
-    for method, ladder, key in (("dopri5", RTOLS, "rtol"), ("rk4", STEPS, "h [s]")):
+    for method, ladder, key in (("dopri5", RTOLS, "rtol"), ("dop853", RTOLS, "rtol"),
+                                ("rk4", STEPS, "h [s]")):
         setting, r, d_om, d_top = loosest(cm, method, ladder, ref)
         wall = best_of(lambda m=method, s=setting: run_method(cm, m, s), 1 if quick else 3)
         rows.append({"integrator": f"mbs {method} (numba)", "setting": f"{key} = {setting:g}",

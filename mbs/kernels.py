@@ -236,7 +236,7 @@ def _node_rates(m, p, node, v, s3):
         s3[7, a] = t
 
 
-@hot()
+@hot(inline="always")
 def kinematics(m, ws, q, v):
     """Poses r_b, A_b, Jacobians J_b, velocity-product accelerations γ_b and velocities w_b.
 
@@ -261,7 +261,6 @@ def kinematics(m, ws, q, v):
     parent, jtype, qadr, vadr, parent_node = m.parent, m.jtype, m.qadr, m.vadr, m.parent_node
     axis, offset, mrot, sup_ptr, sup_idx = m.axis, m.offset, m.mrot, m.sup_ptr, m.sup_idx
     J, r, w, gam = ws.J, ws.r, ws.w, ws.gam
-    nv = m.nv
     for b in range(m.nb):
         p = parent[b]
         jt = jtype[b]
@@ -340,9 +339,11 @@ def kinematics(m, ws, q, v):
             X[i, 0] = A[p, i, 1] * r2 - A[p, i, 2] * r1
             X[i, 1] = A[p, i, 2] * r0 - A[p, i, 0] * r2
             X[i, 2] = A[p, i, 0] * r1 - A[p, i, 1] * r0
-        # Jacobian J_b = X_bp·J_p + joint columns
-        for row in range(6):
-            for k in range(nv):
+        # Jacobian J_b = X_bp·J_p + joint columns; only the support columns are ever
+        # nonzero (the workspace starts at zero), so only they are cleared
+        for s_ in range(sup_ptr[b], sup_ptr[b + 1]):
+            k = sup_idx[s_]
+            for row in range(6):
                 J[b, row, k] = 0.0
         if p >= 0:
             for s_ in range(sup_ptr[p], sup_ptr[p + 1]):
@@ -448,7 +449,7 @@ def _add_point_force(A, f, body, u0, u1, u2, F0, F1, F2):
     f[body, 5] += u0 * fl1 - u1 * fl0
 
 
-@hot()
+@hot(inline="always")
 def applied_forces(m, ws, q, v):
     """Gravity and force elements: body wrenches into ``ws.f``, coordinate forces into ``ws.S``.
     Must follow :func:`kinematics` and precede :func:`assemble`. Points on the world use the
@@ -604,7 +605,7 @@ def _assemble_flexible(m, ws, b):
         ws.S[i] += accs
 
 
-@hot()
+@hot(inline="always")
 def assemble(m, ws):
     """M = Σ J_bᵀ M_b J_b, B = Σ J_bᵀ (M_b γ_b + h_b), S += Σ J_bᵀ f_b (virtual work).
 
@@ -738,7 +739,7 @@ def _cholesky_solve_free(m, ws):
     return True
 
 
-@hot(inline="always")
+@hot()
 def accelerations(m, ws, t, y, user_force, user_motion):
     """q̈ (free from Eq. 13, prescribed from their laws) and the reactions S_P at state y.
 

@@ -44,8 +44,9 @@ def test_peer_missing_is_a_skip_line():
 
 def test_rotor_column_rows_reach_the_accuracy(rotor):
     rows = {r["integrator"]: r for r in rotor["rows"]}
-    assert set(rows) == {"mbs dopri5 (numba)", "mbs generalized-α (numba)",
-                         "scipy LSODA on numpy Eq. 3", "scipy DOP853 on numpy Eq. 3"}
+    assert set(rows) == {"mbs dopri5 (numba)", "mbs dop853 (numba)",
+                         "mbs generalized-α (numba)", "scipy LSODA on numpy Eq. 3",
+                         "scipy DOP853 on numpy Eq. 3"}
     for r in rows.values():
         assert r["ΔΩ error [rad/s]"] < bench_rotor_column.ACCURACY
         assert r["steps"] > 0 and r["rhs evals"] >= r["steps"]
@@ -104,6 +105,7 @@ def test_turbine_runs_or_skips():
         assert "wind_turbine" in out["skipped"]
         return
     assert [r["integrator"] for r in out["rows"]] == ["mbs dopri5 (explicit)",
+                                                      "mbs dop853 (explicit)",
                                                       "mbs generalized-α (implicit)"]
     assert all(r["× real time"] > 0 for r in out["rows"])
 
