@@ -573,34 +573,38 @@ def _assemble_flexible(m, ws, b):
         gf[r] = acc
     s0 = m.sup_ptr[b]
     s1 = m.sup_ptr[b + 1]
+    sup_idx, J, M = m.sup_idx, ws.J, ws.M
     mj = ws.hf  # reuse as the column M_f·J_f[:, i] (h_f already folded into gf)
     for a in range(s0, s1):
-        i = m.sup_idx[a]
-        for r in range(n6):
-            acc = 0.0
-            for k in range(6):
-                acc += Mf[r, k] * ws.J[b, k, i]
-            if ev <= i < ev + ne:
-                acc += Mf[r, 6 + i - ev]
-            mj[r] = acc
+        i = sup_idx[a]
+        if ev <= i < ev + ne:  # an own mode: J_b[:, i] = 0, J_f[:, i] selects it
+            for r in range(n6):
+                mj[r] = Mf[r, 6 + i - ev]
+        else:
+            j0, j1, j2 = J[b, 0, i], J[b, 1, i], J[b, 2, i]
+            j3, j4, j5 = J[b, 3, i], J[b, 4, i], J[b, 5, i]
+            for r in range(n6):
+                mj[r] = (Mf[r, 0] * j0 + Mf[r, 1] * j1 + Mf[r, 2] * j2 + Mf[r, 3] * j3
+                         + Mf[r, 4] * j4 + Mf[r, 5] * j5)
         for bb in range(s0, a + 1):
-            j = m.sup_idx[bb]
-            acc = 0.0
-            for r in range(6):
-                acc += ws.J[b, r, j] * mj[r]
+            j = sup_idx[bb]
             if ev <= j < ev + ne:
-                acc += mj[6 + j - ev]
-            ws.M[j, i] += acc
+                acc = mj[6 + j - ev]
+            else:
+                acc = (J[b, 0, j] * mj[0] + J[b, 1, j] * mj[1] + J[b, 2, j] * mj[2]
+                       + J[b, 3, j] * mj[3] + J[b, 4, j] * mj[4] + J[b, 5, j] * mj[5])
+            M[j, i] += acc
             if j != i:
-                ws.M[i, j] += acc
+                M[i, j] += acc
         accb = 0.0
         accs = 0.0
-        for r in range(6):
-            accb += ws.J[b, r, i] * gf[r]
-            accs += ws.J[b, r, i] * ff[r]
         if ev <= i < ev + ne:
-            accb += gf[6 + i - ev]
-            accs += ff[6 + i - ev]
+            accb = gf[6 + i - ev]
+            accs = ff[6 + i - ev]
+        else:
+            for r in range(6):
+                accb += J[b, r, i] * gf[r]
+                accs += J[b, r, i] * ff[r]
         ws.B[i] += accb
         ws.S[i] += accs
 
