@@ -192,6 +192,7 @@ class CompiledModel:
         self.prescribed_names = list(prescribed_names)
         self.builder = builder
         self._kernels: dict = {}
+        self._user_pointers = None
         for a in arrays:
             if isinstance(a, np.ndarray):
                 a.flags.writeable = False
@@ -212,6 +213,12 @@ class CompiledModel:
 
     def new_workspace(self) -> Workspace:
         return new_workspace(self.arrays)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_kernels"] = {}  # compiled entry points and function addresses: this process only
+        state["_user_pointers"] = None
+        return state
 
     def kernel(self, name: str):
         """The compiled kernel ``name`` of :func:`mbs.integrate.kernel` for this model, looked

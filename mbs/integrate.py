@@ -17,6 +17,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 from numba import njit, types
+from numba.experimental.function_type import _get_wrapper_address
 from scipy.integrate._ivp import dop853_coefficients
 
 from .kernels import (
@@ -25,7 +26,9 @@ from .kernels import (
     OK,
     SINGULAR_MASS,
     STEP_TOO_SMALL,
+    USER_FORCE_SIGNATURE,
     USER_FORCE_TYPE,
+    USER_MOTION_SIGNATURE,
     USER_MOTION_TYPE,
     accelerations,
     no_user_force,
@@ -318,8 +321,11 @@ def _evaluate(m, ws, uf, um, t, y):
     return accelerations(m, ws, t, y, uf, um)
 
 
-def _project(m, ws, uf, um, t, y):
+def _start(m, ws, uf, um, t, y, out_y, out_qdd, out_reac):
+    """The initial state: prescribed laws and unit quaternions imposed on y, then its sample
+    (state, accelerations, reactions) into row 0; returns the evaluation's status."""
     project_state(m, y, t, ws, um)
+    return _record(m, ws, uf, um, t, y, 0, out_y, out_qdd, out_reac)
 
 
 def _rhs(m, ws, uf, um, t, y, dy):
@@ -327,7 +333,7 @@ def _rhs(m, ws, uf, um, t, y, dy):
 
 
 _PY_FUNCS = {"rk4": _rk4_chunk, "embedded": _embedded_rk_chunk, "evaluate": _evaluate,
-             "rhs": _rhs, "project": _project}
+             "rhs": _rhs, "start": _start}
 _COMPILED: dict = {}
 
 
@@ -347,8 +353,8 @@ def _signature(name: str, M, W):
                           f1, f2)
     if name == "rhs":
         return types.int64(M, W, F, U, types.float64, f1, f1)
-    if name == "project":
-        return types.void(M, W, F, U, types.float64, f1)
+    if name == "start":
+        return types.int64(M, W, F, U, types.float64, f1, f2, f2, f2)
     return types.int64(M, W, F, U, types.float64, f1)
 
 
@@ -360,7 +366,7 @@ def _genalpha_py():
 
 def kernel(name: str, m, ws, argument_types: tuple | None = None):
     """The compiled kernel ``name`` ("rk4", "embedded" (dopri5, dop853), "genalpha",
-    "evaluate", "rhs", "project") for the types of the model arrays ``m`` and workspace
+    "evaluate", "rhs", "start") for the types of the model arrays ``m`` and workspace
     ``ws``, compiled (or loaded from numba's cache) on first use.
 
     Returned is the compiled entry point itself, not the dispatcher: a call then unboxes the
@@ -380,11 +386,29 @@ def kernel(name: str, m, ws, argument_types: tuple | None = None):
     return _COMPILED[key]
 
 
+class FunctionPointer:
+    """A compiled numba function as the kernels' function-pointer argument, its address
+    looked up once: numba's own lookup, repeated at each call of a kernel from Python, costs
+    ~20 µs per pointer (the wrapper-address protocol of ``numba.experimental.function_type``).
+    """
+
+    def __init__(self, function, signature):
+        self.function = function
+        self.address = _get_wrapper_address(function, signature)
+
+    def __wrapper_address__(self) -> int:
+        return self.address
+
+
 def user_functions(cm):
-    """The user force and motion functions of a compiled model (defaults when absent)."""
-    uf = cm.user_force if cm.user_force is not None else no_user_force
-    um = cm.user_motion if cm.user_motion is not None else no_user_motion
-    return uf, um
+    """The user force and motion functions of a compiled model (defaults when absent), as
+    :class:`FunctionPointer` arguments for the compiled kernels; found once per model."""
+    if cm._user_pointers is None:
+        uf = cm.user_force if cm.user_force is not None else no_user_force
+        um = cm.user_motion if cm.user_motion is not None else no_user_motion
+        cm._user_pointers = (FunctionPointer(uf, USER_FORCE_SIGNATURE),
+                             FunctionPointer(um, USER_MOTION_SIGNATURE))
+    return cm._user_pointers
 
 
 def evaluate_kernel(cm, ws, t: float, y: np.ndarray) -> int:

@@ -131,17 +131,13 @@ def simulate(
     a = cm.arrays
     ws = cm.new_workspace()
     uf, um = user_functions(cm)
-    cm.kernel("project")(a, ws, uf, um, t0, y)  # prescribed laws and unit quaternions
     ny = y.size
     nt = t_grid.size
     out_y = np.full((nt, ny), np.nan)
     out_qdd = np.full((nt, a.nv), np.nan)
     out_reac = np.full((nt, a.presc_v.size), np.nan)
-    ev = cm.kernel("evaluate")
-    status0 = ev(a, ws, uf, um, t0, y)
-    out_y[0] = y
-    out_qdd[0] = ws.qdd
-    out_reac[0] = ws.reaction
+    # prescribed laws and unit quaternions imposed on y, and its sample into row 0
+    status0 = cm.kernel("start")(a, ws, uf, um, t0, y, out_y, out_qdd, out_reac)
     info = np.zeros(8)
     wall0 = time.perf_counter()
     prog = _Progress(progress, f"[mbs] {cm.name}", t_end)
