@@ -11,7 +11,12 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
 - ``mass`` (nb,) [kg]; ``com`` (nb,3) mass centre in the body frame [m]; ``inertia_o`` (nb,3,3)
   inertia about the frame origin in body axes [kg·m²]
 - ``sup_ptr`` (nb+1,), ``sup_idx``: velocity indices that move body b are
-  ``sup_idx[sup_ptr[b]:sup_ptr[b+1]]`` (its ancestors' joints), sorted
+  ``sup_idx[sup_ptr[b]:sup_ptr[b+1]]`` (its ancestors' joints), sorted; ``own_ptr``,
+  ``own_idx`` likewise its own (its joint's and its modes')
+- ``composite`` (nb,): 1 for a body whose subtree's mass matrix is gathered in composite
+  inertias (``mbs.kernels._composite_mass_matrix``; every body below it hangs from its
+  parent's frame, not from a node of a flexible parent, and that is the cheaper way), 2 for
+  the root of such a subtree, 0 otherwise
 - ``gravity`` (3,) [m/s²]
 - ``pt_body`` (npt,), ``pt_pos`` (npt,3): named points
 - spring–dampers ``sd_a``, ``sd_b`` (point indices), ``sd_k``, ``sd_d``, ``sd_rest`` (ns,3),
@@ -68,6 +73,9 @@ class ModelArrays(NamedTuple):
     inertia_o: np.ndarray
     sup_ptr: np.ndarray
     sup_idx: np.ndarray
+    own_ptr: np.ndarray
+    own_idx: np.ndarray
+    composite: np.ndarray
     gravity: np.ndarray
     pt_body: np.ndarray
     pt_pos: np.ndarray
@@ -148,6 +156,10 @@ class Workspace(NamedTuple):
     Kg: np.ndarray  # (ne_max, ne_max) geometric stiffness
     fa: np.ndarray  # (3,3) frame acceleration scratch: a0, ω̇, tmp
     fw: np.ndarray  # (flexible.WORK_SIZE,) flexible-body kernel scratch
+    Xp: np.ndarray  # (nb+1,3,3) X = A_p·ρ̃ of each body's joint (ṙ_b = ṙ_p − X·ω_p + …)
+    Cp: np.ndarray  # (nb+1,3,3) C = (A_pm·R)ᵀ of each body's joint (ω_b = C·ω_p + …)
+    Ic: np.ndarray  # (nb+1, 6+ne_max, 6+ne_max) composite inertias (kernels.assemble)
+    Fc: np.ndarray  # (6+ne_max,) composite-inertia column scratch
 
 
 def new_workspace(m: ModelArrays) -> Workspace:
@@ -164,6 +176,8 @@ def new_workspace(m: ModelArrays) -> Workspace:
         zero3=np.zeros(3), Mf=np.zeros((6 + m.ne_max, 6 + m.ne_max)),
         hf=np.zeros(6 + m.ne_max), ff=np.zeros(6 + m.ne_max), gf=np.zeros(6 + m.ne_max),
         Kg=np.zeros((m.ne_max, m.ne_max)), fa=np.zeros((3, 3)), fw=np.zeros(WORK_SIZE),
+        Xp=np.zeros((nb + 1, 3, 3)), Cp=np.zeros((nb + 1, 3, 3)),
+        Ic=np.zeros((nb + 1, 6 + m.ne_max, 6 + m.ne_max)), Fc=np.zeros(6 + m.ne_max),
     )
 
 
@@ -301,6 +315,7 @@ def compile_model(model) -> CompiledModel:
     v0: list[float] = []
     scal_q, scal_v, quat_q, quat_v = [], [], [], []
     body_dofs: list[list[int]] = []
+    own_dofs: list[list[int]] = []
     body_ne = np.zeros(nb, dtype=np.int64)
     body_eq = np.full(nb, -1, dtype=np.int64)
     body_ev = np.full(nb, -1, dtype=np.int64)
@@ -364,6 +379,7 @@ def compile_model(model) -> CompiledModel:
             v0 += [0.0] * ne
         inherited = body_dofs[parent[i]] if parent[i] >= 0 else []
         body_dofs.append(sorted(inherited + own))
+        own_dofs.append(sorted(own))
 
     for names, kind in ((q_names, "coordinate"), (v_names, "velocity coordinate")):
         seen = set()
@@ -379,6 +395,10 @@ def compile_model(model) -> CompiledModel:
     for i in range(nb):
         sup_ptr[i + 1] = sup_ptr[i] + len(body_dofs[i])
     sup_idx = np.array([d for dofs in body_dofs for d in dofs], dtype=np.int64)
+    own_ptr = np.zeros(nb + 1, dtype=np.int64)
+    for i in range(nb):
+        own_ptr[i + 1] = own_ptr[i] + len(own_dofs[i])
+    own_idx = np.array([d for dofs in own_dofs for d in dofs], dtype=np.int64)
 
     # Points.
     point_names = list(model.points)
@@ -464,7 +484,10 @@ def compile_model(model) -> CompiledModel:
     arrays = ModelArrays(
         nb=nb, nq=nq, nv=nv, parent=parent, jtype=jtype, qadr=qadr, vadr=vadr,
         offset=offset, mrot=mrot, axis=axis, mass=mass, com=com, inertia_o=inertia_o,
-        sup_ptr=sup_ptr, sup_idx=sup_idx, gravity=gravity, pt_body=pt_body, pt_pos=pt_pos,
+        sup_ptr=sup_ptr, sup_idx=sup_idx, own_ptr=own_ptr, own_idx=own_idx,
+        composite=_composite_flags(parent, parent_node, sup_ptr, own_ptr, body_ne),
+        gravity=gravity, pt_body=pt_body,
+        pt_pos=pt_pos,
         sd_a=sd_a, sd_b=sd_b, sd_k=sd_k, sd_d=sd_d, sd_rest=sd_rest, sd_frame=sd_frame,
         cs_q=np.array([c[0] for c in cs_idx], dtype=np.int64),
         cs_v=np.array([c[1] for c in cs_idx], dtype=np.int64),
@@ -491,6 +514,57 @@ def compile_model(model) -> CompiledModel:
     )
     _check_mass_matrix(cm)
     return cm
+
+
+def _composite_flags(parent: np.ndarray, parent_node: np.ndarray, sup_ptr: np.ndarray,
+                     own_ptr: np.ndarray, body_ne: np.ndarray) -> np.ndarray:
+    """``ModelArrays.composite``: which subtrees gather their mass matrix in composite
+    inertias (``mbs.kernels._composite_mass_matrix``): 1, or 2 for the subtree's root, else 0.
+
+    A subtree can when every body in it below its root hangs from its parent's frame (none
+    from a node of a flexible body); it does when that costs fewer multiply-adds than the
+    body-by-body sum Σ J_bᵀ·M_b·J_b (long chains: yes; a few shallow bodies: no). Otherwise its
+    children's subtrees are considered in turn. Parents precede children.
+    """
+    nb = parent.size
+    children: list[list[int]] = [[] for _ in range(nb)]
+    on_node_below = np.zeros(nb, dtype=bool)
+    for i in range(nb - 1, -1, -1):
+        if parent[i] >= 0:
+            children[parent[i]].append(i)
+            if parent_node[i] >= 0 or on_node_below[i]:
+                on_node_below[parent[i]] = True
+    n_sup = np.diff(sup_ptr)
+    n_own = np.diff(own_ptr)
+    n6 = 6 + body_ne
+
+    def subtree(r: int) -> list[int]:
+        out, todo = [], [r]
+        while todo:
+            b = todo.pop()
+            out.append(b)
+            todo += children[b]
+        return out
+
+    def cheaper_gathered(r: int) -> bool:
+        bodies = subtree(r)
+        by_body = sum(n6[b] * 6 * n_sup[b] + 3 * n_sup[b] * (n_sup[b] + 1) for b in bodies)
+        above = n_sup[r] - n_own[r]
+        gathered = 36 * above + 3 * above * (above + 1) + sum(
+            150 * (b != r) + n_own[b] * (n6[b] ** 2 + n6[b] * n_sup[b]) for b in bodies)
+        return gathered < by_body
+
+    flags = np.zeros(nb, dtype=np.int64)
+    todo = [i for i in range(nb) if parent[i] < 0]
+    while todo:
+        r = todo.pop()
+        if not on_node_below[r] and cheaper_gathered(r):
+            for b in subtree(r):
+                flags[b] = 1
+            flags[r] = 2
+        else:
+            todo += children[r]
+    return flags
 
 
 def _check_mass_matrix(cm: CompiledModel) -> None:

@@ -255,8 +255,7 @@ def kinematics(m, ws, q, v):
     R = ws.s33[0]
     Rm = ws.s33[4]  # marker → parent rotation
     P = ws.s33[1]  # A_p·A_pm
-    C = ws.s33[2]  # Rᵀ·A_pmᵀ
-    X = ws.s33[3]  # A_p·ρ̃
+    Cp, Xp = ws.Cp, ws.Xp  # per body: C = Rᵀ·A_pmᵀ and X = A_p·ρ̃ (kept for the assembly)
     A = ws.A
     parent, jtype, qadr, vadr, parent_node = m.parent, m.jtype, m.qadr, m.vadr, m.parent_node
     axis, offset, mrot, sup_ptr, sup_idx = m.axis, m.offset, m.mrot, m.sup_ptr, m.sup_idx
@@ -266,6 +265,8 @@ def kinematics(m, ws, q, v):
         jt = jtype[b]
         qa = qadr[b]
         va = vadr[b]
+        C = Cp[b]
+        X = Xp[b]
         for k in range(3):
             s3[0, k] = 0.0
             s3[1, k] = 0.0
@@ -574,10 +575,17 @@ def _assemble_flexible(m, ws, b):
     s0 = m.sup_ptr[b]
     s1 = m.sup_ptr[b + 1]
     sup_idx, J, M = m.sup_idx, ws.J, ws.M
+    gather = m.composite[b] > 0  # M from the composite inertia (_composite_mass_matrix)
+    if gather:
+        for r in range(n6):
+            for c in range(n6):
+                ws.Ic[b, r, c] = Mf[r, c]
     mj = ws.hf  # reuse as the column M_f·J_f[:, i] (h_f already folded into gf)
     for a in range(s0, s1):
         i = sup_idx[a]
-        if ev <= i < ev + ne:  # an own mode: J_b[:, i] = 0, J_f[:, i] selects it
+        if gather:
+            pass
+        elif ev <= i < ev + ne:  # an own mode: J_b[:, i] = 0, J_f[:, i] selects it
             for r in range(n6):
                 mj[r] = Mf[r, 6 + i - ev]
         else:
@@ -586,7 +594,7 @@ def _assemble_flexible(m, ws, b):
             for r in range(n6):
                 mj[r] = (Mf[r, 0] * j0 + Mf[r, 1] * j1 + Mf[r, 2] * j2 + Mf[r, 3] * j3
                          + Mf[r, 4] * j4 + Mf[r, 5] * j5)
-        for bb in range(s0, a + 1):
+        for bb in range(s0, a + 1 if not gather else s0):
             j = sup_idx[bb]
             if ev <= j < ev + ne:
                 acc = mj[6 + j - ev]
@@ -633,6 +641,11 @@ def assemble(m, ws):
         if m.body_ne[b] > 0:
             _assemble_flexible(m, ws, b)
             continue
+        gather = m.composite[b] > 0  # M from the composite inertia (_composite_mass_matrix)
+        if gather:
+            for r in range(6):
+                for k in range(6):
+                    ws.Ic[b, r, k] = 0.0
         if mass > 0.0 or inertia_o[b, 0, 0] + inertia_o[b, 1, 1] + inertia_o[b, 2, 2] > 0.0:
             c0, c1, c2 = com[b, 0], com[b, 1], com[b, 2]
             for i in range(3):
@@ -671,14 +684,19 @@ def assemble(m, ws):
                 for k in range(6):
                     acc += Mb[r, k] * gam[b, k]
                 s6[1, r] = acc
+            if gather:
+                for r in range(6):
+                    for k in range(6):
+                        ws.Ic[b, r, k] = Mb[r, k]
             for a in range(s0, s1):
                 i = sup_idx[a]
-                for r in range(6):
-                    acc = 0.0
-                    for k in range(6):
-                        acc += Mb[r, k] * J[b, k, i]
-                    s6[2, r] = acc
-                for bb in range(s0, a + 1):
+                if not gather:
+                    for r in range(6):
+                        acc = 0.0
+                        for k in range(6):
+                            acc += Mb[r, k] * J[b, k, i]
+                        s6[2, r] = acc
+                for bb in range(s0, a + 1 if not gather else s0):
                     j = sup_idx[bb]
                     acc = 0.0
                     for r in range(6):
@@ -696,6 +714,126 @@ def assemble(m, ws):
             for r in range(6):
                 acc += J[b, r, i] * f[b, r]
             S[i] += acc
+    _composite_mass_matrix(m, ws)
+
+
+@hot(inline="always")
+def _jf(J, b, r, k, ev, ne):
+    """Entry (r, k) of the extended Jacobian J_f = [J_b; rows selecting the modes of b]."""
+    if r < 6:
+        return J[b, r, k]
+    return 1.0 if k == ev + r - 6 else 0.0
+
+
+@hot(inline="always")
+def _composite_mass_matrix(m, ws):
+    """The entries of M owned by bodies whose subtree hangs from frames (``m.composite``),
+    from composite inertias: the composite-rigid-body algorithm in this formulation.
+
+    For such a body a, every body b below it moves as J_f,b[:, k] = Φ_ba·J_f,a[:, k] for the
+    columns k of a's support, so Σ_b J_f,bᵀ·M_b·J_f,b over those columns is J_f,aᵀ·I_a·J_f,a
+    with the composite inertia I_a = M_a + Σ_children Y_cᵀ·I_c[:6, :6]·Y_c, Y_c = [[1, −X_c],
+    [0, C_c]] the frame-velocity map of the child's joint (DESIGN.md, "Kinematics"); I_a is
+    n6 × n6 for a flexible a, and only its frame block passes up. Each body a then fills
+    M[k, j] = J_f,a[:, k]ᵀ·I_a·J_f,a[:, j] for its own columns k and its support j, and a
+    subtree's root (``composite == 2``) also fills its parent's block with I_a. Cost O(N·d)
+    against the O(N·d²) of the body-by-body sum, d the depth.
+    """
+    Ic, J, M, F = ws.Ic, ws.J, ws.M, ws.Fc
+    for a in range(m.nb - 1, -1, -1):
+        flag = m.composite[a]
+        if flag == 0:
+            continue
+        ne = m.body_ne[a]
+        ev = m.body_ev[a]
+        n6 = 6 + ne
+        s0 = m.sup_ptr[a]
+        s1 = m.sup_ptr[a + 1]
+        o0 = m.own_ptr[a]
+        o1 = m.own_ptr[a + 1]
+        for ok in range(o0, o1):
+            k = m.own_idx[ok]
+            for r in range(n6):
+                acc = 0.0
+                for c in range(n6):
+                    acc += Ic[a, r, c] * _jf(J, a, c, k, ev, ne)
+                F[r] = acc
+            for sj in range(s0, s1):
+                j = m.sup_idx[sj]
+                if j > k and _own_position(m, a, j) >= 0:
+                    continue  # a pair of own columns: filled once, from the smaller
+                acc = 0.0
+                for r in range(n6):
+                    acc += _jf(J, a, r, j, ev, ne) * F[r]
+                M[k, j] = acc
+                M[j, k] = acc
+        if flag == 2:
+            # the subtree's share of its ancestors' block (their columns: frame rows only)
+            for si in range(s0, s1):
+                i = m.sup_idx[si]
+                if _own_position(m, a, i) >= 0:
+                    continue
+                for r in range(6):
+                    acc = 0.0
+                    for c in range(6):
+                        acc += Ic[a, r, c] * J[a, c, i]
+                    F[r] = acc
+                for sj in range(s0, si + 1):
+                    j = m.sup_idx[sj]
+                    if _own_position(m, a, j) >= 0:
+                        continue
+                    acc = 0.0
+                    for r in range(6):
+                        acc += J[a, r, j] * F[r]
+                    M[j, i] += acc
+                    if j != i:
+                        M[i, j] += acc
+        else:
+            _add_composite_to_parent(m, ws, a)
+
+
+@hot(inline="always")
+def _own_position(m, a, j):
+    """Index of column j in body a's own columns (``own_idx``), or −1."""
+    for o in range(m.own_ptr[a], m.own_ptr[a + 1]):
+        if m.own_idx[o] == j:
+            return o
+    return -1
+
+
+@hot(inline="always")
+def _add_composite_to_parent(m, ws, a):
+    """I_p[:6, :6] += Y_aᵀ·I_a[:6, :6]·Y_a, Y_a = [[1, −X], [0, C]]: with the blocks
+    [[T_l, B], [Bᵀ, D]] of I_a, T = −T_l·X + B·C goes to the off-diagonal block and
+    Xᵀ·T_l·X − Xᵀ·B·C − Cᵀ·Bᵀ·X + Cᵀ·D·C = −Xᵀ·T − (B·C)ᵀ·X + Cᵀ·D·C to the rotational one."""
+    p = m.parent[a]
+    Ic = ws.Ic
+    X = ws.Xp[a]
+    C = ws.Cp[a]
+    W = ws.s33[0]  # B·C
+    T = ws.s33[1]
+    DC = ws.s33[2]
+    for i in range(3):
+        for j in range(3):
+            bc = 0.0
+            tx = 0.0
+            dc = 0.0
+            for k in range(3):
+                bc += Ic[a, i, 3 + k] * C[k, j]
+                tx += Ic[a, i, k] * X[k, j]
+                dc += Ic[a, 3 + i, 3 + k] * C[k, j]
+            W[i, j] = bc
+            T[i, j] = bc - tx
+            DC[i, j] = dc
+    for i in range(3):
+        for j in range(3):
+            Ic[p, i, j] += Ic[a, i, j]
+            Ic[p, i, 3 + j] += T[i, j]
+            Ic[p, 3 + j, i] += T[i, j]
+            acc = 0.0
+            for k in range(3):
+                acc += -X[k, i] * T[k, j] - W[k, i] * X[k, j] + C[k, i] * DC[k, j]
+            Ic[p, 3 + i, 3 + j] += acc
 
 
 @hot(inline="always")

@@ -57,3 +57,57 @@ def test_mass_matrix_symmetric_positive_definite(rng):
     evaluate(cm, ws, 0.0, q, v, terms_only=True)
     assert np.abs(ws.M - ws.M.T).max() == 0.0
     assert np.linalg.eigvalsh(ws.M)[0] > 0
+
+
+def _with_composite(cm, flags):
+    """The compiled model with other ``composite`` flags (same kernels, same types)."""
+    import copy
+
+    other = copy.copy(cm)
+    other.arrays = cm.arrays._replace(composite=np.asarray(flags, dtype=np.int64))
+    other._kernels = {}
+    return other
+
+
+@pytest.mark.parametrize("n_bodies, seed", [(16, 0), (24, 1), (12, 2)])
+def test_composite_inertia_mass_matrix_equals_reference(n_bodies, seed):
+    """The composite-rigid-body path (whole trees gathered: flags 2 at the roots, 1 below)
+    against the numpy reference and against the body-by-body sum (flags 0)."""
+    rng = np.random.default_rng(200 + seed)
+    model = random_tree(rng, n_bodies)
+    cm = model.compile()
+    a = cm.arrays
+    gathered = _with_composite(cm, np.where(a.parent < 0, 2, 1))
+    by_body = _with_composite(cm, np.zeros(a.nb))
+    q, v = random_state(rng, cm)
+    M_ref, B_ref, _ = reference_terms(model, q, v)
+    for c in (gathered, by_body):
+        ws = c.new_workspace()
+        evaluate(c, ws, 0.0, q, v, terms_only=True)
+        assert _rel(ws.M, M_ref) < 1e-12
+        assert np.abs(ws.M - ws.M.T).max() == 0.0
+
+
+def test_composite_inertia_with_flexible_bodies_equals_body_by_body_sum():
+    """The turbine gathers the gondola's subtree (shaft frames, hub, three flexible blades)
+    and sums the tower and ground bodies one by one (a child hangs on the tower's top node):
+    M, and the accelerations, equal those of the body-by-body sum over every body."""
+    from models import wind_turbine as wt
+
+    cm = wt.compiled({}, "earthquake")
+    flags = cm.arrays.composite
+    assert flags[cm.body_index("gondola")] == 2 and flags[cm.body_index("blade1")] == 1
+    assert flags[cm.body_index("tower")] == 0
+    by_body = _with_composite(cm, np.zeros_like(flags))
+    rng = np.random.default_rng(7)
+    q = cm.q0 + 0.05 * rng.normal(size=cm.q0.size)
+    v = rng.normal(size=cm.v0.size)
+    out = []
+    for c in (cm, by_body):
+        ws = c.new_workspace()
+        evaluate(c, ws, 0.3, q, v, terms_only=True)
+        M = ws.M.copy()
+        evaluate(c, ws, 0.3, q, v)
+        out.append((M, ws.qdd.copy()))
+    assert _rel(out[0][0], out[1][0]) < 1e-12
+    assert _rel(out[0][1], out[1][1]) < 1e-10
