@@ -120,17 +120,21 @@ def base_loads(cm, result, base: str | None = None) -> dict:
 
 
 def _flexible_body_loads(a, ws, b, flex, result, k, rO, shear, moment) -> None:
-    """Add flexible body b's share of the base loads node by node (FLEXIBLE_BODY.md):
-    r̈_k = L_k·ẇ + L̇_k·w, and the rotary term A·(J_k·G_k·ẇ + ω × J_k·ω_k)."""
+    """Add flexible body b's share of the base loads, all its nodes at once (FLEXIBLE_BODY.md):
+    r̈_k = L_k·ẇ + L̇_k·w = R̈ + A·(ω̇ × u_k + Φ_k·η̈ + ω × (ω × u_k) + 2·ω × Φ_k·η̇), and the
+    rotary term A·(J_k·(ω̇ + Ψ_k·η̈) + ω × J_k·ω_k), ω_k = ω + Ψ_k·η̇, u_k = s_k + Φ_k·η."""
     ne, eq, ev = a.body_ne[b], a.body_eq[b], a.body_ev[b]
     eta, etad = result.q[k, eq:eq + ne], result.qd[k, ev:ev + ne]
+    etadd = result.qdd[k, ev:ev + ne]
     acc = ws.J[b] @ result.qdd[k] + ws.gam[b]
-    wdot = np.r_[acc, result.qdd[k, ev:ev + ne]]
-    A, om = ws.A[b], ws.w[b, 3:6]
-    for node in range(flex.n_nodes):
-        p = flex.node_point(node, ws.r[b], A, ws.w[b, :3], om, eta, etad)
-        f = flex.masses[node] * (p.L @ wdot + p.acceleration_vp - a.gravity)
-        jk = flex.inertias[node]
-        shear[k] += f
-        moment[k] += (np.cross(p.position - rO, f)
-                      + A @ (jk @ (p.G @ wdot) + np.cross(om, jk @ p.angular_velocity)))
+    A, om, omd = ws.A[b], ws.w[b, 3:6], acc[3:6]
+    u = flex.positions + flex.phi @ eta  # (N, 3) body axes
+    rel = (np.cross(omd, u) + flex.phi @ etadd + np.cross(om, np.cross(om, u))
+           + 2.0 * np.cross(om, flex.phi @ etad))
+    f = flex.masses[:, None] * (acc[:3] + rel @ A.T - a.gravity)  # (N, 3) world
+    position = ws.r[b] + u @ A.T
+    omega_k = om + flex.psi @ etad
+    spin = (np.einsum("nij,nj->ni", flex.inertias, omd + flex.psi @ etadd)
+            + np.cross(om, np.einsum("nij,nj->ni", flex.inertias, omega_k)))
+    shear[k] += f.sum(axis=0)
+    moment[k] += np.cross(position - rO, f).sum(axis=0) + A @ spin.sum(axis=0)
