@@ -158,7 +158,7 @@ def _embedded_rk_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps,
         n_stages = 13
         exponent = -1.0 / 8.0
     else:
-        A, C, E, E3 = DP_A, DP_C, DP_E, DP_E
+        A, C, E, E3 = DP_A, DP_C, DP_E, DP_E  # E3 unused: one error estimate
         n_stages = 7
         exponent = -1.0 / 5.0
     K = np.empty((16, ny))
@@ -224,7 +224,9 @@ def _embedded_rk_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps,
             e3 = 0.0
             for j in range(n_stages):
                 e += E[j] * K[j, i]
-                e3 += E3[j] * K[j, i]
+            if order8:
+                for j in range(n_stages):
+                    e3 += E3[j] * K[j, i]
             sc = atol + rtol * max(abs(y[i]), abs(yt[i]))
             err += weight[i] * (e / sc) ** 2
             err3 += weight[i] * (e3 / sc) ** 2
