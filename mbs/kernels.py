@@ -248,8 +248,8 @@ def kinematics(m, ws, q, v):
     γ_c,ang = C·γ_p,ang + (C·ω_p)×ω_rel.
 
     The world is the extra last slot of the pose arrays (index −1: identity, at rest), so a
-    root body needs no branch. No array views are created: scalar indexing only, which keeps
-    numba's reference counting out of the loop.
+    root body needs no branch. X and C of each body are kept (``ws.Xp``, ``ws.Cp``) for the
+    composite inertias of :func:`assemble`.
     """
     s3 = ws.s3  # rows: 0 d, 1 ḋ, 2 ω_rel, 3 ρ, 4–6 temporaries
     R = ws.s33[0]
@@ -623,7 +623,8 @@ def assemble(m, ws):
 
     Rigid body (frame origin O, mass centre c, inertia J_O about O, body axes):
     M_b = [[m·I, −m·A·c̃], [m·c̃·Aᵀ, J_O]], h_b = [m·A·(ω×(ω×c)), ω×(J_O·ω)].
-    Scalar indexing only (no array views in the loop), as in :func:`kinematics`.
+    Subtrees flagged in ``m.composite`` get their M entries from composite inertias instead
+    (:func:`_composite_mass_matrix`); B and S are summed body by body for all.
     """
     nv = m.nv
     sup_ptr, sup_idx, masses, inertia_o, com = m.sup_ptr, m.sup_idx, m.mass, m.inertia_o, m.com
