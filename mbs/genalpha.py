@@ -23,7 +23,17 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .integrate import _record
+from .integrate import (
+    I_BAD,
+    I_H,
+    I_NFEV,
+    I_NOUT,
+    I_STATUS,
+    I_STEPS,
+    I_T,
+    _first_non_finite,
+    _record,
+)
 from .kernels import NON_FINITE, OK, SINGULAR_MASS, project_state, state_derivative
 
 NEWTON_FAILED = 5
@@ -84,7 +94,7 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
     nfev = 0
     status = OK
     done = 0
-    have_jac = info[7] > 0
+    have_jac = info[I_H] > 0
     for step in range(nsteps):
         tn = t + h
         for i in range(nF):
@@ -163,22 +173,18 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
         t = t0 + (step + 1) * h
         done = step + 1
         project_state(m, y, t, ws, um)
-        bad = -1
-        for i in range(ny):
-            if not np.isfinite(y[i]):
-                bad = i
-                break
+        bad = _first_non_finite(y)
         if bad >= 0:
-            info[5] = bad
+            info[I_BAD] = bad
             status = NON_FINITE
             break
         if (step + 1) % out_every == 0:
             _record(m, ws, uf, um, t, y, nout, out_y, out_qdd, out_reac)
             nfev += 1
             nout += 1
-    info[0] = status
-    info[1] = nout
-    info[2] += done
-    info[3] += nfev
-    info[6] = t
-    info[7] = 1.0 if have_jac else 0.0
+    info[I_STATUS] = status
+    info[I_NOUT] = nout
+    info[I_STEPS] += done
+    info[I_NFEV] += nfev
+    info[I_T] = t
+    info[I_H] = 1.0 if have_jac else 0.0  # slot 7 carries the iteration matrix's validity
