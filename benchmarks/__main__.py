@@ -45,7 +45,7 @@ def turbine(quick: bool = False, t_end: float | None = None, repeat: int | None 
     within 1e-3 of its peak over the run, against dopri5 at rtol 1e-11); rows in the format
     of the main table. ``{"skipped": line}`` when the model does not import."""
     try:
-        from models import wind_turbine as wt
+        from mbs.models import wind_turbine as wt
 
         from . import bench_wind_turbine as bw
     except ImportError as exc:

@@ -31,13 +31,8 @@ import numba
 import numpy as np
 
 import mbs
-from mbs.kernels import (
-    USER_FORCE_TYPE,
-    USER_MOTION_TYPE,
-    accelerations,
-    no_user_force,
-    no_user_motion,
-)
+from mbs.base.signatures import USER_FORCE_TYPE, USER_MOTION_TYPE, no_user_force, no_user_motion
+from mbs.core.kernels import accelerations
 
 from .common import machine, peer, peer_versions, skipped, table, time_rows
 

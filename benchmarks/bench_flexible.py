@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 import mbs
-from mbs.flexible import flexible_body
+from mbs.flex.flexible import flexible_body
 
 from .common import best_of, machine, table
 

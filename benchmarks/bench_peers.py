@@ -31,8 +31,7 @@ import argparse
 import time
 
 import numpy as np
-
-from models import rotor_column as rc
+from mbs.models import rotor_column as rc
 
 from .bench_rotor_column import (
     ACCURACY,

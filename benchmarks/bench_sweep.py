@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mbs.sweep import STATUS_OK, parse_grid, sweep
+from mbs.app.sweep import STATUS_OK, parse_grid, sweep
 
 
 def _time_sweep(grid, t_end, out, **kw) -> tuple[float, list[dict]]:

@@ -20,9 +20,9 @@ import tempfile
 import time
 
 import numpy as np
+from mbs.models import wind_turbine as wt
 
 import mbs
-from models import wind_turbine as wt
 
 from .common import best_of, machine, table
 

@@ -14,7 +14,7 @@ import argparse
 import numpy as np
 
 import mbs
-from mbs.energy import mechanical_energy
+from mbs.analysis.energy import mechanical_energy
 
 
 def build() -> mbs.Model:

@@ -7,21 +7,37 @@ Build a model with :class:`Model`, compile it, and integrate it with :func:`simu
     m.add_body("link", mass=1.0, com=(0, 0, -1.0), joint=mbs.Revolute(axis=(0, 1, 0), q0=0.2))
     result = mbs.simulate(m, t_end=5.0)
     result.coord("link.angle")
+
+The engine is in layers, each importing only from those before it: ``base`` (errors, codes,
+signatures) → ``flex`` (flexible bodies) → ``core`` (builder, compile, kernels) → ``solve``
+(integrators, ``simulate``, ``Result``) → ``excitation``, ``analysis`` → ``viz`` → ``app``
+(CLI, registry, sweeps). ``docs/architecture.md`` has the picture.
 """
 
-from .compiled import CompiledModel
-from .errors import ModelError, SimulationError
-from .joints import Fixed, Free, Prismatic, Revolute
-from .kernels import USER_FORCE_SIGNATURE, USER_MOTION_SIGNATURE
-from .model import Model
-from .registry import list_models, load_model
-from .result import Result
-from .simulate import simulate
+import sys
+
+from .app.registry import list_models, load_model
+from .base.errors import ModelError, SimulationError
+from .base.signatures import USER_FORCE_SIGNATURE, USER_MOTION_SIGNATURE
+from .core import prescribed
+from .core.compiled import CompiledModel
+from .core.joints import Fixed, Free, Prismatic, Revolute
+from .core.model import Model
+from .excitation import ground
+from .flex import fem, flexible
+from .solve.result import Result
+from .solve.simulate import simulate
+
+# The public modules keep their short import paths (``from mbs.fem import beam_modes``,
+# ``mbs.prescribed.HarmonicPulse``, ``mbs.ground.add_ground_motion``).
+for _module in (fem, flexible, ground, prescribed):
+    sys.modules[f"{__name__}.{_module.__name__.rsplit('.', 1)[1]}"] = _module
+del _module
 
 __version__ = "0.1.0"
 
 __all__ = [
     "CompiledModel", "Fixed", "Free", "Model", "ModelError", "Prismatic", "Result", "Revolute",
-    "SimulationError", "USER_FORCE_SIGNATURE", "USER_MOTION_SIGNATURE", "list_models",
-    "load_model", "simulate", "__version__",
+    "SimulationError", "USER_FORCE_SIGNATURE", "USER_MOTION_SIGNATURE", "fem", "flexible",
+    "ground", "list_models", "load_model", "prescribed", "simulate", "__version__",
 ]

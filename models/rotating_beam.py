@@ -18,9 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 import mbs
-from mbs.fem import beam_modes
-from mbs.flexible import flexible_body_from_beam
-from mbs.prescribed import Spinup
+from mbs.core.prescribed import Spinup
+from mbs.flex.fem import beam_modes
+from mbs.flex.flexible import flexible_body_from_beam
 
 PARAMETERS = {
     "omega_s": (6.0, "rad/s", "final hub speed Ωs"),
@@ -108,7 +108,7 @@ def plots(result: mbs.Result, params: dict, scenario: str | None, outdir) -> lis
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mbs.result import write_atomic
+    from mbs.solve.result import write_atomic
 
     tip = tip_deflection(result, params)
     fig, axs = plt.subplots(3, 1, figsize=(8, 8), sharex=True, constrained_layout=True)

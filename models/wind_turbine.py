@@ -65,9 +65,9 @@ from pathlib import Path
 import numpy as np
 
 import mbs
-from mbs.fem import ModalBeam, beam_fe, beam_modes, modal_reduction, tube_section
-from mbs.flexible import FlexibleBodyData, flexible_body_from_beam
-from mbs.prescribed import Constant, HarmonicPulse
+from mbs.core.prescribed import Constant, HarmonicPulse
+from mbs.flex.fem import ModalBeam, beam_fe, beam_modes, modal_reduction, tube_section
+from mbs.flex.flexible import FlexibleBodyData, flexible_body_from_beam
 
 #: The paper's gravity constant G [m/s²] of the earthquake law 0.2·G·π·cos(π t).
 G_PAPER = 9.81
@@ -229,7 +229,7 @@ def load_record(params: dict):
     """The accelerogram of parameter ``record`` (``mbs.seismic.Accelerogram``), scaled by
     ``record_scale`` and starting at ``quake_start``: a PEER ``.AT2`` file (units from its
     header) or a two-column text file (time [s], acceleration [``record_units``])."""
-    from mbs.seismic import UNIT_FACTORS, Accelerogram
+    from mbs.excitation.accelerogram import UNIT_FACTORS, Accelerogram
 
     path = Path(str(params["record"]))
     if not str(params["record"]):
@@ -453,7 +453,7 @@ def prepare(model: mbs.Model, scenario: str, params: dict) -> None:
     ``runup``, the paper's cosine for ``earthquake``, the record for ``accelerogram``);
     ``ground.y``, ``ground.rx``, ``ground.ry`` are held at 0 so that their reactions are the
     base shear along Y and the overturning moments."""
-    from mbs.ground import add_ground_motion
+    from mbs.excitation.ground import add_ground_motion
 
     p = _check(params)
     if scenario == "earthquake":
@@ -489,7 +489,7 @@ def sensors(result: mbs.Result, params: dict, scenario: str | None, cm) -> dict:
     [m]; ``blade_tip`` (nt, N, 2) flapwise and edgewise tip deflection of each blade [m] (zero
     for rigid blades); ``base_shear`` (nt, 2) along X, Y [N] and ``base_moment`` (nt, 2) about
     X, Y [N·m], the reactions of the prescribed base coordinates."""
-    from mbs.kernels import kinematics
+    from mbs.core.kernels import kinematics
 
     builder = cm.builder
     tower = builder.bodies["tower"].flex
@@ -541,7 +541,7 @@ def summary(result: mbs.Result, params: dict, scenario: str | None = None) -> di
     s = _ensure_sensors(result, p, scenario)
     om = s["omega"]
     eq = equivalent_rotor_column(p)
-    from models import rotor_column as rc
+    from mbs.models import rotor_column as rc
 
     w1 = rc.omega1(eq["params"])
     passed = np.nonzero(om > w1)[0]
@@ -580,13 +580,13 @@ def plots(result: mbs.Result, params: dict, scenario: str | None, outdir) -> lis
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mbs.result import write_atomic
+    from mbs.solve.result import write_atomic
 
     p = _check(params)
     s = _ensure_sensors(result, p, scenario)
     outdir = Path(outdir)
     t, om, rel = result.t, s["omega"], s["rotor_displacement"]
-    from models import rotor_column as rc
+    from mbs.models import rotor_column as rc
 
     w1 = rc.omega1(equivalent_rotor_column(p)["params"])
     title = (f"wind_turbine — {scenario or 'run'}: τ = {p['tau']:g}, e = {p['e']:g} m, "
@@ -681,7 +681,7 @@ def equivalent_rotor_column(params: dict) -> dict:
 def reduced_model(params: dict) -> mbs.Model:
     """``rotor_column`` built with :func:`equivalent_rotor_column`'s data and the shaft damper
     b2 between the stator point and the rotor point (as in the turbine)."""
-    from models import rotor_column as rc
+    from mbs.models import rotor_column as rc
 
     eq = equivalent_rotor_column(params)
     m = rc.build(**eq["params"])
@@ -763,7 +763,7 @@ def standstill(params: dict | None = None, *, damping: bool = True):
     ``(compiled model, LinearModel, Modes, labels)``. With three or more flexible blades the
     modes are those of the same matrix in multi-blade coordinates (at Ω = 0 a change of
     coordinates only), so that blade modes are labelled collective or cyclic."""
-    from mbs.linearize import linearize, mbc_transform, modes
+    from mbs.analysis.linearize import linearize, mbc_transform, modes
 
     over = {"lock_rotor": 1, "omega0": 0.0, "e": 0.0}
     if not damping:
@@ -861,7 +861,7 @@ def campbell(params: dict | None = None, speeds=None, n_azimuth: int = 6) -> dic
     ``labels`` (per tracked mode: its most frequent label where Ω > 0) and
     ``labels_per_speed``.
     """
-    from mbs.linearize import linearize, mbc_average, mbc_transform, modes, track_modes
+    from mbs.analysis.linearize import linearize, mbc_average, mbc_transform, modes, track_modes
 
     p = _check({**(params or {}), "lock_rotor": 1, "omega0": 0.0, "e": 0.0})
     nb = p["blades"]
@@ -906,7 +906,7 @@ def ground_frf(params: dict | None = None, omegas=None) -> dict:
     [m per m/s²], the base shear along X [N per m/s²] and the overturning moment about Y
     [N·m per m/s²]: ``H(iω) = C·(iωI − A)⁻¹·B + D`` of the linearized model. At ω → 0 the base
     shear tends to the total mass (the structure follows the base)."""
-    from mbs.linearize import frequency_response
+    from mbs.analysis.linearize import frequency_response
 
     cm, lin, md, labels = standstill(params)
     omegas = np.linspace(0.5, 60.0, 600) if omegas is None else np.asarray(omegas, dtype=float)
@@ -930,7 +930,7 @@ def analytic(params: dict) -> dict:
     """Linear analysis for ``mbs analytic wind_turbine``: standstill modes (labelled) beside the
     component finite-element frequencies, the equivalent Fig. 1c data and its ω1…ω3, and a
     Campbell diagram (three or more flexible blades)."""
-    from models import rotor_column as rc
+    from mbs.models import rotor_column as rc
 
     p = _check(params)
     cm, lin, md, labels = standstill(p)
@@ -1011,7 +1011,7 @@ def plot_campbell(data: dict, path, params: dict | None = None, top: float = 100
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mbs.result import write_atomic
+    from mbs.solve.result import write_atomic
 
     sp = np.array(data["speeds"])
     om = np.array(data["omega"])
@@ -1050,7 +1050,7 @@ def plot_frf(data: dict, path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mbs.result import write_atomic
+    from mbs.solve.result import write_atomic
 
     w = data["omega"]
     fig, axs = plt.subplots(3, 1, figsize=(8, 9), sharex=True, constrained_layout=True)
@@ -1079,14 +1079,14 @@ def main(argv: list[str] | None = None) -> int:
     responses."""
     import argparse
 
-    from mbs.sweep import run_scenario
+    from mbs.app.sweep import run_scenario
 
     ap = argparse.ArgumentParser(prog="python -m models.wind_turbine", description=main.__doc__)
     ap.add_argument("--out", default="docs/img")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    import models.wind_turbine as module
+    import mbs.models.wind_turbine as module
 
     _, result, _ = run_scenario(module, "earthquake", {}, progress=False)
     files = plots(result, result.meta["params"], "earthquake", out)

@@ -90,7 +90,7 @@ def random_state(rng, cm):
 def christoffel_velocity_terms(cm, q, v, h: float = 1e-6) -> np.ndarray:
     """B from Lagrange's equations, B_i = Σ_jk (∂M_ij/∂q_k − ½·∂M_jk/∂q_i)·q̇_j·q̇_k, with ∂M/∂q
     by central differences of the mass matrix alone (valid where q̇ = v: no quaternions)."""
-    from mbs.kernels import evaluate
+    from mbs.core.entry import evaluate
 
     ws = cm.new_workspace()
     n = cm.arrays.nv

@@ -13,9 +13,10 @@ import scipy.linalg
 from conftest import random_rotation
 from scipy.integrate import solve_ivp
 
-from mbs.errors import ModelError
-from mbs.fem import beam_modes, tube_section
-from mbs.flexible import (
+from mbs.base.errors import ModelError
+from mbs.base.spatial import quat_derivative, quat_matrix
+from mbs.flex.fem import beam_modes, tube_section
+from mbs.flex.flexible import (
     INVARIANT_FIELDS,
     WORK_SIZE,
     add_elastic_force,
@@ -37,7 +38,6 @@ from mbs.flexible import (
     stiffening_coupling,
     stiffening_matrix,
 )
-from mbs.spatial import quat_derivative, quat_matrix
 
 RTOL = 1e-10
 WORK = np.full(WORK_SIZE, np.nan)  # scratch of the hot kernels: they must not read it unset

@@ -7,10 +7,10 @@ import pytest
 from conftest import christoffel_velocity_terms, random_rotation
 
 import mbs
-from mbs.energy import mechanical_energy, momentum
-from mbs.fem import beam_modes
-from mbs.flexible import flexible_body, flexible_body_from_beam
-from mbs.kernels import evaluate
+from mbs.analysis.energy import mechanical_energy, momentum
+from mbs.core.entry import evaluate
+from mbs.flex.fem import beam_modes
+from mbs.flex.flexible import flexible_body, flexible_body_from_beam
 
 
 def random_flex(rng, name, n_nodes=6, ne=3, rotations=True):
@@ -103,7 +103,7 @@ def test_rotating_cantilever_frequency_follows_southwell():
     """Linearized about steady spin Ω (hub prescribed), the first in-plane (lead–lag) and
     out-of-plane (flap) frequencies follow ω² = ω0² + K·Ω² with K = 1.193 (flap) and K − 1
     (lead–lag) for a cantilever without hub offset (Southwell; Wright et al. 1982)."""
-    from mbs.prescribed import Polynomial
+    from mbs.core.prescribed import Polynomial
 
     beam, flex = cantilever_on_hub(True)
     w0 = beam.frequencies[beam.mode_names.index("bend_y1")]

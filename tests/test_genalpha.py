@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import mbs
-from mbs.energy import mechanical_energy
+from mbs.analysis.energy import mechanical_energy
 
 
 def oscillator(k=40.0, mass=2.5, x0=0.1):
@@ -81,7 +81,7 @@ def test_no_numerical_damping_keeps_energy_of_an_undamped_pendulum_chain():
 def test_stiff_flexible_model_runs_at_the_step_of_the_slow_motion():
     """The rotating beam with its axial mode (≈ 760 rad/s): RK4 is unstable beyond
     h ≈ 2.8/760 s, generalized-α runs at h = 10 ms and matches the adaptive reference."""
-    from models import rotating_beam as rb
+    from mbs.models import rotating_beam as rb
 
     params = {"omega_s": 4.0, "axial_modes": 1.0, "bending_modes": 2.0}
     ref = mbs.simulate(rb.build(**params), 12.0, dt_out=0.1)

@@ -9,7 +9,7 @@ import pytest
 import trimesh
 from conftest import axis_rotation
 
-from mbs import geometry as g
+from mbs.viz import geometry as g
 
 RHO = 7850.0  # steel [kg/m³]
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from conftest import christoffel_velocity_terms, random_state, random_tree
 
-from mbs.kernels import evaluate
-from mbs.reference import reference_terms
+from mbs.core.entry import evaluate
+from mbs.core.reference import reference_terms
 
 
 def _rel(a, b, scale=0.0):
@@ -92,7 +92,7 @@ def test_composite_inertia_with_flexible_bodies_equals_body_by_body_sum():
     """The turbine gathers the gondola's subtree (shaft frames, hub, three flexible blades)
     and sums the tower and ground bodies one by one (a child hangs on the tower's top node):
     M, and the accelerations, equal those of the body-by-body sum over every body."""
-    from models import wind_turbine as wt
+    from mbs.models import wind_turbine as wt
 
     cm = wt.compiled({}, "earthquake")
     flags = cm.arrays.composite

@@ -9,9 +9,7 @@ from conftest import random_tree
 from test_flexible_tree import cantilever_on_hub
 
 import mbs
-from mbs.ground import add_ground_motion
-from mbs.kernels import evaluate
-from mbs.linearize import (
+from mbs.analysis.linearize import (
     _accelerations,
     frequency_response,
     linearize,
@@ -21,7 +19,9 @@ from mbs.linearize import (
     modes,
     track_modes,
 )
-from mbs.prescribed import Constant, HarmonicPulse, Polynomial
+from mbs.core.entry import evaluate
+from mbs.core.prescribed import Constant, HarmonicPulse, Polynomial
+from mbs.excitation.ground import add_ground_motion
 
 
 def two_masses(m1=2.0, m2=3.0, k1=400.0, k2=150.0, d1=1.5, d2=0.8):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import mbs
-from mbs.energy import mechanical_energy, momentum
+from mbs.analysis.energy import mechanical_energy, momentum
 
 G = 9.81
 
@@ -37,7 +37,7 @@ def test_dop853_steps_like_scipys_dop853_on_the_same_right_hand_side():
     """The numba DOP853 against scipy's (a separate implementation of Hairer's method) on the
     rotor_column run-up: same accuracy, within 3 % of its evaluations, and the engine's
     higher-order method needs fewer evaluations than its 5th-order one."""
-    from models import rotor_column as rc
+    from mbs.models import rotor_column as rc
 
     cm = rc.build().compile()
     kw = {"dt_out": 5.0, "rtol": 1e-7, "atol": 1e-9, "progress": False}

@@ -5,11 +5,12 @@ from __future__ import annotations
 import numba
 import numpy as np
 import pytest
+from mbs.models import rotor_column as rc
 
 import mbs
-from mbs.ground import add_ground_motion
-from mbs.prescribed import HarmonicPulse, Polynomial, Table
-from models import rotor_column as rc
+from mbs.core.entry import evaluate
+from mbs.core.prescribed import HarmonicPulse, Polynomial, Table
+from mbs.excitation.ground import add_ground_motion
 
 
 def test_free_motion_prescribed_back_gives_the_applied_force():
@@ -89,7 +90,7 @@ def test_rotor_column_earthquake_momentum_balance():
     a = cm.arrays
     total = np.zeros(r.t.size)
     for k in range(r.t.size):
-        mbs.kernels.evaluate(cm, ws, r.t[k], r.q[k], r.qd[k], terms_only=True)
+        evaluate(cm, ws, r.t[k], r.q[k], r.qd[k], terms_only=True)
         for b in range(a.nb):
             if a.mass[b] == 0:
                 continue
@@ -131,8 +132,8 @@ def test_overturning_moment_closed_form_and_locked_base_rotation():
     """A mast with a tip mass on a shaking base: M_y = h·m·a_g (closed form, rigid mast), and
     for an elastic hinge the post-processed base moment equals the reaction of a base rotation
     held at zero (two independent routes)."""
-    from mbs.ground import base_loads
-    from mbs.prescribed import Constant
+    from mbs.core.prescribed import Constant
+    from mbs.excitation.ground import base_loads
 
     a0, w, h, mass = 3.0, 4.0, 12.0, 500.0
     rigid = mbs.Model("mast", gravity=(0, 0, -9.81))
@@ -172,8 +173,8 @@ def _paper_quake(t, i, out):
 
 
 def test_user_motion_and_accelerogram_routes_agree_with_the_analytic_law():
-    from mbs.prescribed import UserMotion
-    from mbs.seismic import Accelerogram
+    from mbs.core.prescribed import UserMotion
+    from mbs.excitation.accelerogram import Accelerogram
 
     runs = {}
     quake = {

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import mbs
-from mbs.result import write_atomic
+from mbs.solve.result import write_atomic
 
 
 def small_result():

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+from mbs.models import rotating_beam as rb
 
 import mbs
-from models import rotating_beam as rb
 
 
 def run(omega_s, stiffening, t_end=20.0):

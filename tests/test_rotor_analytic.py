@@ -17,10 +17,9 @@ import math
 
 import numpy as np
 import pytest
+from mbs.models.rotor_column import equations as ra
 from scipy.integrate import quad, solve_ivp
 from scipy.linalg import eigh
-
-from mbs import rotor_analytic as ra
 
 P0 = ra.rotor_params()
 MD0 = ra.modal_data(P0)

@@ -28,14 +28,16 @@ import numpy as np
 import pytest
 import umsgpack
 from conftest import reap, stop_live_server
+from mbs.models import rotor_column
 from scipy.special import ellipk
 
 import mbs
-from mbs import geometry as g
-from mbs import scene
-from mbs.cli import UsageError
-from mbs.viewer import keyframe_indices
-from models import rotor_column
+from mbs.app.cli import UsageError
+from mbs.app.view import view_command
+from mbs.core.kernels import kinematics
+from mbs.viz import geometry as g
+from mbs.viz import scene
+from mbs.viz.viewer import keyframe_indices
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = os.environ.get("MBS_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
@@ -566,7 +568,7 @@ def test_view_serves_live_and_stops_on_ctrl_c(run_dir) -> None:
 
 def test_view_errors_are_one_line(tmp_path, rotor_run) -> None:
     def view(path):
-        return scene.view_command(argparse.Namespace(path=str(path), html=str(tmp_path / "x.html"),
+        return view_command(argparse.Namespace(path=str(path), html=str(tmp_path / "x.html"),
                                                      scale=None, speed=1.0))
 
     with pytest.raises(UsageError, match="no such file or directory"):
@@ -600,7 +602,7 @@ def test_view_errors_are_one_line(tmp_path, rotor_run) -> None:
 def test_flexible_beam_drawn_deformed_follows_the_engine_kinematics(tmp_path) -> None:
     """The tip of the drawn beam (end of its last segment) equals the world position of a rigid
     marker body that the engine's kinematics carries on the tip node."""
-    from models import rotating_beam
+    from mbs.models import rotating_beam
 
     model = rotating_beam.build(omega_s=6.0, axial_modes=0.0, bending_modes=2.0)
     model.add_body("tip_marker", mass=1e-6, inertia=(1e-9, 1e-9, 1e-9), parent="beam", node=20)
@@ -612,7 +614,7 @@ def test_flexible_beam_drawn_deformed_follows_the_engine_kinematics(tmp_path) ->
     tip_drawn = seg[:, :3, 3] + half * seg[:, :3, 2]
     ws = cm.new_workspace()
     ib = cm.body_index("tip_marker")
-    tip_engine = np.array([(mbs.kernels.kinematics(cm.arrays, ws, q, v), ws.r[ib].copy())[1]
+    tip_engine = np.array([(kinematics(cm.arrays, ws, q, v), ws.r[ib].copy())[1]
                            for q, v in zip(r.q, r.qd)])
     lag = np.abs(rotating_beam.tip_deflection(r, dict(model.params))[:, 1]).max()
     assert lag > 0.3  # the beam really bends (m)
@@ -626,7 +628,7 @@ def test_flexible_beam_drawn_deformed_follows_the_engine_kinematics(tmp_path) ->
 def test_mode_shape_animation_moves_along_the_eigenvector(tmp_path) -> None:
     """Two masses on springs: the second mode (closed form, opposite phase) animated; the
     drawn displacements are amplitude·shape·cos θ at every keyframe."""
-    from mbs.scene import export_mode_html, mode_result
+    from mbs.viz.scene import export_mode_html, mode_result
 
     m = mbs.Model("two masses")
     m.add_body("a", mass=1.0, joint=mbs.Prismatic(names=("x1",)))

@@ -10,14 +10,13 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from mbs.seismic import (
+from mbs.core.motion import motion_reference, sample_motion
+from mbs.excitation.accelerogram import (
     PAPER_G,
     STANDARD_GRAVITY,
     Accelerogram,
     AccelerogramFormatError,
     GroundMotion,
-    motion_reference,
-    sample_motion,
 )
 
 G = PAPER_G

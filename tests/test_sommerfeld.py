@@ -9,10 +9,10 @@ import math
 
 import numpy as np
 import pytest
+from mbs.models.rotor_column import equations as ra
+from mbs.models.rotor_column import sommerfeld as sf
 
 import mbs
-from mbs import rotor_analytic as ra
-from mbs import sommerfeld as sf
 
 # Run-up length [s]: the slowest regime checked (e = 0.002 m, τ = 1.7, relaxation time
 # J_C/(k_d + 2 k_c Ω*) = 2.9 s) is within 1e-4 of its end after 30 s.

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mbs.cli import UsageError
-from mbs.sweep import (
+from mbs.app.cli import UsageError
+from mbs.app.sweep import (
     CASES_FILE,
     PLOT_FILE,
     TABLE_FILE,
@@ -147,8 +147,9 @@ def test_cases_full_factorial_stable_ids(grid):
     assert cases("rotor_column", {"tau": [1.7]}, "captured", T_END)[0]["id"] != \
         cases("rotor_column", {"tau": [1.7]}, "runup", T_END)[0]["id"]
     # the id hashes the resolved parameters: "captured" sets e = 0.02 over the default
-    import models.rotor_column as rc
-    from mbs.registry import resolve_parameters
+    import mbs.models.rotor_column as rc
+
+    from mbs.app.registry import resolve_parameters
 
     cap = cases("rotor_column", {"tau": [1.7]}, "captured", T_END)[0]
     resolved = resolve_parameters(rc, {"tau": 1.7}, "captured")
@@ -165,7 +166,7 @@ def test_cases_full_factorial_stable_ids(grid):
 
 
 def test_run_case_record_matches_run_scenario():
-    import models.rotor_column as rc
+    import mbs.models.rotor_column as rc
 
     params = {"tau": 5.0, "e": 0.01}
     rec = run_case("rotor_column", None, params, t_end=1.0)
@@ -246,7 +247,7 @@ def test_resume_after_kill(pool_run, grid, tmp_path):
     by_id = {r["id"]: r for r in records_full}
     sub = {"tau": grid["tau"][::2], "e": grid["e"][::2]}  # 16 cases, all in the 64-case grid
     script = textwrap.dedent(f"""
-        from mbs.sweep import sweep
+        from mbs.app.sweep import sweep
         if __name__ == "__main__":
             grid = {{"tau": {sub["tau"].tolist()!r}, "e": {sub["e"].tolist()!r}}}
             sweep("rotor_column", grid, t_end={T_END}, workers=1, out={str(tmp_path)!r},
@@ -312,8 +313,8 @@ def test_failing_case_recorded_others_complete(where, request, tmp_path):
 CRASHY = """
 import os
 
-from models import rotor_column as _rc
-from models.rotor_column import PARAMETERS, SCENARIOS, summary  # noqa: F401
+from mbs.models import rotor_column as _rc
+from mbs.models.rotor_column import PARAMETERS, SCENARIOS, summary  # noqa: F401
 
 
 def build(**params):

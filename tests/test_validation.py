@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import mbs
-from mbs.errors import ModelError
+from mbs.base.errors import ModelError
 
 
 def one_body(**kw):

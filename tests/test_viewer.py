@@ -27,8 +27,8 @@ import umsgpack
 from conftest import axis_rotation, port_open, reap, stop_live_server
 from scipy.spatial.transform import Rotation
 
-from mbs import geometry as g
-from mbs import viewer as v
+from mbs.viz import geometry as g
+from mbs.viz import viewer as v
 
 # The system browser (Debian's `chromium` package); MBS_CHROMIUM overrides.
 CHROMIUM = os.environ.get("MBS_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
@@ -543,8 +543,8 @@ SERVE_FOREVER = """
 import sys
 sys.path.insert(0, sys.argv[1])
 import numpy as np
-from mbs.geometry import box
-from mbs.viewer import Animation, VisualObject, serve_forever
+from mbs.viz.geometry import box
+from mbs.viz.viewer import Animation, VisualObject, serve_forever
 poses = np.tile(np.eye(4), (5, 1, 1))
 poses[:, 0, 3] = np.linspace(0.0, 1.0, 5)
 objects = [VisualObject("cart", box([0.4, 0.2, 0.2]))]
@@ -575,8 +575,8 @@ SERVE_THEN_DIE = """
 import sys, time
 sys.path.insert(0, sys.argv[1])
 import numpy as np
-from mbs.geometry import box
-from mbs.viewer import Animation, VisualObject, serve
+from mbs.viz.geometry import box
+from mbs.viz.viewer import Animation, VisualObject, serve
 live = serve([VisualObject("cart", box([0.4, 0.2, 0.2]))], Animation(np.arange(2.0), {}))
 print(live.url, live.process.pid, flush=True)
 time.sleep(60)

@@ -9,11 +9,11 @@ import json
 import numpy as np
 import pytest
 import scipy.linalg
+from mbs.models import rotor_column as rc
+from mbs.models import wind_turbine as wt
 
 import mbs
-from mbs.kernels import evaluate
-from models import rotor_column as rc
-from models import wind_turbine as wt
+from mbs.core.entry import evaluate
 
 #: The reduced turbine: rigid blades, one tower mode (side–side, X), the rotor on its shaft.
 REDUCED = {"rigid_blades": 1, "tower_modes": 1, "tower_fore_aft": 0}
@@ -235,7 +235,7 @@ def test_campbell_diagram_splits_cyclic_blade_modes_by_the_rotor_speed():
 def test_accelerogram_scenario_reproduces_the_earthquake_law(tmp_path):
     """The paper's law sampled every 1 ms into a text file and run as the accelerogram
     scenario gives the earthquake scenario's base shear to 1e-4 of its peak."""
-    from mbs.seismic import Accelerogram
+    from mbs.excitation.accelerogram import Accelerogram
 
     rec = Accelerogram.paper_cosine(dt=0.001)
     path = tmp_path / "paper.txt"
@@ -254,7 +254,7 @@ def test_accelerogram_scenario_reproduces_the_earthquake_law(tmp_path):
 def test_cli_earthquake_writes_every_output(tmp_path):
     """``mbs run wind_turbine --scenario earthquake`` with its defaults: result, summary with
     the key figures, the Fig. 6 plot and the time histories, the viewer."""
-    from mbs.cli import main
+    from mbs.app.cli import main
 
     out = tmp_path / "eq"
     assert main(["run", "wind_turbine", "--scenario", "earthquake", "--out", str(out),
@@ -312,7 +312,7 @@ def test_accelerogram_errors_are_clear(tmp_path):
     model = wt.build()
     with pytest.raises(mbs.ModelError, match=r"parameter record: give the accelerogram file"):
         wt.prepare(model, "accelerogram", {})
-    from mbs.cli import main
+    from mbs.app.cli import main
 
     assert main(["run", "wind_turbine", "--scenario", "accelerogram", "--set",
                  f"record={bad}", "--out", str(tmp_path / "x")]) == 2

@@ -50,8 +50,9 @@ import re
 from pathlib import Path
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike
+
+from ..core.motion import motion_reference, piecewise_linear_integrals
 
 __all__ = [
     "STANDARD_GRAVITY",
@@ -60,8 +61,6 @@ __all__ = [
     "AccelerogramFormatError",
     "Accelerogram",
     "GroundMotion",
-    "sample_motion",
-    "motion_reference",
 ]
 
 #: Standard gravity [m/s²], the value of the unit "g" (used to convert records given in g and in
@@ -89,83 +88,6 @@ class AccelerogramFormatError(ValueError):
         self.path = str(path)
         self.line = int(line)
         super().__init__(f"{self.path}, line {self.line}: {message}")
-
-
-# --------------------------------------------------------------------------------------------
-# kernels: the consistent piecewise polynomial
-# --------------------------------------------------------------------------------------------
-
-
-@njit(cache=True)
-def sample_motion(
-    t_k: np.ndarray, a_k: np.ndarray, v_k: np.ndarray, d_k: np.ndarray, t: float
-) -> tuple[float, float, float]:
-    """Ground displacement [m], velocity [m/s], acceleration [m/s²] at time ``t`` [s].
-
-    ``t_k`` (strictly increasing, at least 2 entries), ``a_k``, ``v_k``, ``d_k`` are the node
-    table of :meth:`Accelerogram.table`. Inside ``[t_0, t_N]`` the acceleration is linear between
-    nodes and ``v``, ``d`` are its exact integrals (found by binary search for the interval);
-    before ``t_0`` and after ``t_N`` the acceleration is zero and the velocity stays at its end
-    value (``d`` linear). Same arithmetic as :func:`motion_reference`.
-    """
-    n = t_k.shape[0]
-    if t < t_k[0]:
-        return d_k[0] + v_k[0] * (t - t_k[0]), v_k[0], 0.0
-    if t > t_k[n - 1]:
-        return d_k[n - 1] + v_k[n - 1] * (t - t_k[n - 1]), v_k[n - 1], 0.0
-    lo = 0
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if t_k[mid] <= t:
-            lo = mid
-        else:
-            hi = mid
-    k = lo
-    h = t_k[k + 1] - t_k[k]
-    s = t - t_k[k]
-    m = (a_k[k + 1] - a_k[k]) / h
-    a = a_k[k] + m * s
-    v = v_k[k] + s * (a_k[k] + 0.5 * m * s)
-    d = d_k[k] + s * (v_k[k] + s * (0.5 * a_k[k] + m * s / 6.0))
-    return d, v, a
-
-
-def motion_reference(
-    t_k: np.ndarray, a_k: np.ndarray, v_k: np.ndarray, d_k: np.ndarray, t: ArrayLike
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Numpy reference of :func:`sample_motion` for an array (or scalar) of times ``t`` [s].
-
-    Returns ``(d [m], v [m/s], a [m/s²])`` with the shape of ``t``.
-    """
-    t = np.asarray(t, dtype=np.float64)
-    n = t_k.shape[0]
-    k = np.clip(np.searchsorted(t_k, t, side="right") - 1, 0, n - 2)
-    h = t_k[k + 1] - t_k[k]
-    s = t - t_k[k]
-    m = (a_k[k + 1] - a_k[k]) / h
-    a = a_k[k] + m * s
-    v = v_k[k] + s * (a_k[k] + 0.5 * m * s)
-    d = d_k[k] + s * (v_k[k] + s * (0.5 * a_k[k] + m * s / 6.0))
-    before = t < t_k[0]
-    after = t > t_k[n - 1]
-    a = np.where(before | after, 0.0, a)
-    v = np.where(before, v_k[0], np.where(after, v_k[n - 1], v))
-    d = np.where(
-        before,
-        d_k[0] + v_k[0] * (t - t_k[0]),
-        np.where(after, d_k[n - 1] + v_k[n - 1] * (t - t_k[n - 1]), d),
-    )
-    return d, v, a
-
-
-def _integrate(a: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Node velocities [m/s] and displacements [m] of the piecewise-linear acceleration ``a``."""
-    v = np.zeros_like(a)
-    d = np.zeros_like(a)
-    v[1:] = np.cumsum(0.5 * dt * (a[:-1] + a[1:]))
-    d[1:] = np.cumsum(dt * v[:-1] + dt * dt * (2.0 * a[:-1] + a[1:]) / 6.0)
-    return v, d
 
 
 # --------------------------------------------------------------------------------------------
@@ -268,7 +190,7 @@ class Accelerogram:
         t0 = float(t0)
         if not np.isfinite(t0):
             raise ValueError(f"Accelerogram: t0 must be finite; got {t0!r}")
-        v, d = _integrate(arr, dt)
+        v, d = piecewise_linear_integrals(arr, dt)
         t = t0 + dt * np.arange(arr.size, dtype=np.float64)
         for x in (arr, v, d, t):
             x.flags.writeable = False

@@ -1,6 +1,7 @@
 """Find model definitions by name.
 
-A model module (in the ``models`` package, or any importable module given by dotted path)
+A model module (in the ``mbs.models`` package, installed from the repository's ``models/``
+folder, or any importable module given by dotted path)
 exposes:
 
 - ``PARAMETERS``: name → (default, unit, description)
@@ -18,7 +19,7 @@ import importlib
 import pkgutil
 from types import ModuleType
 
-MODEL_PACKAGE = "models"
+MODEL_PACKAGE = "mbs.models"
 
 
 def list_models() -> list[str]:

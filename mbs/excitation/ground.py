@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import ModelError
-from .joints import Prismatic, Revolute
-from .prescribed import MotionLaw, Table
+from ..base.errors import ModelError
+from ..core.joints import Prismatic, Revolute
+from ..core.prescribed import MotionLaw, Table
 
 AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
@@ -79,7 +79,7 @@ def base_loads(cm, result, base: str | None = None) -> dict:
     ω_b × J_b·ω_b)], with r_b, a_b the mass centre's position and absolute acceleration and J_b
     the inertia about it. Returns {"shear": (nt,3), "moment": (nt,3)}.
     """
-    from .kernels import evaluate
+    from ..core.entry import evaluate
 
     a = cm.arrays
     names = cm.body_names

@@ -108,7 +108,7 @@ def build(**params) -> mbs.Model:
 
 def _add_visuals(m: mbs.Model) -> None:
     """Stator block on a stub of the column, the rotor disc (generated) with its hub."""
-    from mbs import geometry
+    from mbs.viz import geometry
 
     def below(z):
         t = np.eye(4)
@@ -135,8 +135,8 @@ def prepare(model: mbs.Model, scenario: str, params: dict) -> None:
     through the inertia of every body (M_FP·q̈_P of Eq. 13), i.e. as −m·ξ'' on each mass.
     """
     if scenario == "earthquake":
-        from mbs.ground import add_ground_motion
-        from mbs.prescribed import HarmonicPulse
+        from mbs.core.prescribed import HarmonicPulse
+        from mbs.excitation.ground import add_ground_motion
 
         g = 9.81
         add_ground_motion(model, x=HarmonicPulse(0.2 * g * np.pi, np.pi,
@@ -223,7 +223,7 @@ def plots(result: mbs.Result, params: dict, scenario: str | None, outdir) -> lis
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mbs.result import write_atomic
+    from mbs.solve.result import write_atomic
 
     om = result.coord("q4", 1)
     w1 = omega1(params)
@@ -247,8 +247,8 @@ def plots(result: mbs.Result, params: dict, scenario: str | None, outdir) -> lis
 def analytic(params: dict) -> dict:
     """The paper's analytical results for these parameters (``mbs.rotor_analytic.analyze``):
     spectrum, modal vectors, amplitudes, stationary regimes, stability and jump points."""
-    from mbs import rotor_analytic
-    from mbs.fem import column_figures
+    from mbs.models.rotor_column import equations as rotor_analytic
+    from mbs.models.rotor_column.column import column_figures
 
     keys = ("m1", "m2", "c1", "c2", "b1", "b2", "b3", "J_C", "e", "tau", "k_d", "k_c")
     res = rotor_analytic.analyze({k: float(params[k]) for k in keys if k in params})
@@ -261,7 +261,7 @@ def analytic(params: dict) -> dict:
 
 def format_analytic(result: dict) -> str:
     """Human-readable text of :func:`analytic`."""
-    from mbs import rotor_analytic
+    from mbs.models.rotor_column import equations as rotor_analytic
 
     text = rotor_analytic.format_report(result)
     if "fe" in result.get("omega_col", {}):

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .compiled import (
+from ..base.codes import (
     LAW_CONSTANT,
     LAW_HARMONIC_PULSE,
     LAW_POLYNOMIAL,
@@ -19,7 +19,7 @@ from .compiled import (
     LAW_TABLE,
     LAW_USER,
 )
-from .errors import ModelError
+from ..base.errors import ModelError
 
 N_PAR = 8
 
@@ -172,7 +172,7 @@ def compile_prescribed(model, q_names, v_names, scal_q, scal_v, q0, v0) -> dict:
             if user is not None and user is not law.function:
                 raise ModelError("all prescribed coordinates with a UserMotion law must share "
                                  "one function f(t, i, out) (dispatch on i inside it)")
-            from .kernels import check_user_motion
+            from ..base.signatures import check_user_motion
 
             check_user_motion(law.function)
             user = law.function

@@ -121,9 +121,9 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import ModelError
+from ..base.errors import ModelError
+from ..base.jit import hot
 from .fem import ModalBeam
-from .jit import hot
 
 __all__ = [
     "INVARIANT_FIELDS",

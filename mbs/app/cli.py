@@ -18,30 +18,10 @@ import sys
 import time
 from pathlib import Path
 
-from .errors import ModelError
-from .simulate import METHODS
+from ..base.errors import ModelError
+from ..solve.simulate import METHODS
 from .sweep import add_sweep_parser, cmd_sweep
-
-EXIT_USAGE = 2
-EXIT_FAILED = 1
-
-
-class UsageError(Exception):
-    """A one-line user error (exit code 2)."""
-
-
-def parse_value(text: str):
-    """A command-line value: true/yes/on → 1.0, false/no/off → 0.0, a number, or the text."""
-    low = text.strip().lower()
-    if low in ("true", "yes", "on"):
-        return 1.0
-    if low in ("false", "no", "off"):
-        return 0.0
-    try:
-        return float(text)
-    except ValueError:
-        pass
-    return text
+from .usage import EXIT_FAILED, EXIT_USAGE, UsageError, parse_value
 
 
 def _parse_sets(module, items: list[str]) -> dict:
@@ -89,8 +69,8 @@ def cmd_models(args) -> int:
 def cmd_run(args) -> int:
     import numpy as np
 
+    from ..solve.result import write_json_atomic
     from .registry import resolve_parameters
-    from .result import write_json_atomic
     from .sweep import run_scenario
 
     module = _load(args.model)
@@ -115,7 +95,7 @@ def cmd_run(args) -> int:
     for k, name in enumerate(result.reaction_names):
         reactions[name] = float(np.nanmax(np.abs(result.reactions[:, k])))
     if any(n.startswith("ground_") for n in cm.body_names) and result.t.size > 1:
-        from .ground import base_loads
+        from ..excitation.ground import base_loads
 
         loads = base_loads(cm, result)
         figures = {**figures,
@@ -140,7 +120,7 @@ def cmd_run(args) -> int:
             files += [Path(p).name for p in module.plots(result, params, scenario, out)]
     if not args.no_viewer:
         try:
-            from .scene import export_result_html
+            from ..viz.scene import export_result_html
         except ImportError:
             pass
         else:
@@ -175,7 +155,7 @@ def cmd_analytic(args) -> int:
 
 def cmd_view(args) -> int:
     try:
-        from .scene import view_command
+        from .view import view_command
     except ImportError:
         raise UsageError("the viewer is not available in this installation") from None
     return view_command(args)

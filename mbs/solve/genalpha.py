@@ -21,9 +21,13 @@ inverted once and reused across steps while Newton converges in a few iterations
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
-from .integrate import (
+from ..base.codes import NEWTON_FAILED, NON_FINITE, OK, SINGULAR_MASS
+from ..base.signatures import USER_FORCE_TYPE, USER_MOTION_TYPE
+from ..core.entry import F1, F2, Kernel
+from ..core.kernels import project_state, state_derivative
+from .explicit import (
     I_BAD,
     I_H,
     I_NFEV,
@@ -34,9 +38,6 @@ from .integrate import (
     _first_non_finite,
     _record,
 )
-from .kernels import NON_FINITE, OK, SINGULAR_MASS, project_state, state_derivative
-
-NEWTON_FAILED = 5
 
 
 @njit(cache=True)
@@ -188,3 +189,9 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
     info[I_NFEV] += nfev
     info[I_T] = t
     info[I_H] = 1.0 if have_jac else 0.0  # slot 7 carries the iteration matrix's validity
+
+
+#: Generalized-α over one chunk of output samples.
+GENALPHA = Kernel("genalpha", _genalpha_chunk, lambda M, W: types.void(
+    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, F1, F1, types.float64, types.float64,
+    types.int64, types.int64, types.float64, types.float64, types.int64, F2, F2, F2, F1, F2))

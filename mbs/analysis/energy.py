@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels import kinematics
+from ..core.kernels import kinematics
 
 
 def _state(cm, ws, q, v):

@@ -14,28 +14,14 @@ serves every model and every user function.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from numba import njit, types
-from numba.experimental.function_type import _get_wrapper_address
 from scipy.integrate._ivp import dop853_coefficients
 
-from .kernels import (
-    MAX_STEPS,
-    NON_FINITE,
-    OK,
-    SINGULAR_MASS,
-    STEP_TOO_SMALL,
-    USER_FORCE_SIGNATURE,
-    USER_FORCE_TYPE,
-    USER_MOTION_SIGNATURE,
-    USER_MOTION_TYPE,
-    accelerations,
-    no_user_force,
-    no_user_motion,
-    project_state,
-    state_derivative,
-)
+from ..base.codes import MAX_STEPS, NON_FINITE, OK, SINGULAR_MASS, STEP_TOO_SMALL
+from ..base.signatures import USER_FORCE_TYPE, USER_MOTION_TYPE
+from ..core.entry import F1, F2, Kernel
+from ..core.kernels import accelerations, project_state, state_derivative
 
 # info[] layout written by the chunk kernels
 I_STATUS, I_NOUT, I_STEPS, I_NFEV, I_NREJ, I_BAD, I_T, I_H = range(8)
@@ -319,10 +305,6 @@ def _embedded_rk_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps,
     info[I_H] = h
 
 
-def _evaluate(m, ws, uf, um, t, y):
-    return accelerations(m, ws, t, y, uf, um)
-
-
 def _start(m, ws, uf, um, t, y, out_y, out_qdd, out_reac):
     """The initial state: prescribed laws and unit quaternions imposed on y, then its sample
     (state, accelerations, reactions) into row 0; returns the evaluation's status."""
@@ -330,91 +312,14 @@ def _start(m, ws, uf, um, t, y, out_y, out_qdd, out_reac):
     return _record(m, ws, uf, um, t, y, 0, out_y, out_qdd, out_reac)
 
 
-def _rhs(m, ws, uf, um, t, y, dy):
-    return state_derivative(m, ws, t, y, dy, uf, um)
-
-
-_PY_FUNCS = {"rk4": _rk4_chunk, "embedded": _embedded_rk_chunk, "evaluate": _evaluate,
-             "rhs": _rhs, "start": _start}
-_COMPILED: dict = {}
-
-
-def _signature(name: str, M, W):
-    f1 = types.float64[::1]
-    f2 = types.float64[:, ::1]
-    F, U = USER_FORCE_TYPE, USER_MOTION_TYPE
-    if name == "rk4":
-        return types.void(M, W, F, U, f1, types.float64, types.float64, types.int64,
-                          types.int64, f2, f2, f2, f1)
-    if name == "embedded":
-        return types.void(M, W, F, U, f1, types.float64, f1, types.float64, types.float64,
-                          types.float64, types.int64, f2, f2, f2, f1, types.boolean)
-    if name == "genalpha":
-        return types.void(M, W, F, U, f1, f1, f1, types.float64, types.float64, types.int64,
-                          types.int64, types.float64, types.float64, types.int64, f2, f2, f2,
-                          f1, f2)
-    if name == "rhs":
-        return types.int64(M, W, F, U, types.float64, f1, f1)
-    if name == "start":
-        return types.int64(M, W, F, U, types.float64, f1, f2, f2, f2)
-    return types.int64(M, W, F, U, types.float64, f1)
-
-
-def _genalpha_py():
-    from .genalpha import _genalpha_chunk
-
-    return _genalpha_chunk
-
-
-def kernel(name: str, m, ws, argument_types: tuple | None = None):
-    """The compiled kernel ``name`` ("rk4", "embedded" (dopri5, dop853), "genalpha",
-    "evaluate", "rhs", "start") for the types of the model arrays ``m`` and workspace
-    ``ws``, compiled (or loaded from numba's cache) on first use.
-
-    Returned is the compiled entry point itself, not the dispatcher: a call then unboxes the
-    arguments for the one signature instead of typing ~90 arrays anew (~0.2 ms a call).
-    ``argument_types``: ``(numba.typeof(m), numba.typeof(ws))`` when the caller has them
-    (:meth:`CompiledModel.kernel`).
-    """
-    types_ = argument_types or (numba.typeof(m), numba.typeof(ws))
-    key = (name, *types_)
-    if key not in _COMPILED:
-        py = _genalpha_py() if name == "genalpha" else _PY_FUNCS[name]
-        disp = njit(cache=True)(py)
-        signature = _signature(name, *types_)
-        disp.compile(signature)
-        disp.disable_compile()
-        _COMPILED[key] = disp.get_overload(signature.args)
-    return _COMPILED[key]
-
-
-class FunctionPointer:
-    """A compiled numba function as the kernels' function-pointer argument, its address
-    looked up once: numba's own lookup, repeated at each call of a kernel from Python, costs
-    ~20 µs per pointer (the wrapper-address protocol of ``numba.experimental.function_type``).
-    """
-
-    def __init__(self, function, signature):
-        self.function = function
-        self.address = _get_wrapper_address(function, signature)
-
-    def __wrapper_address__(self) -> int:
-        return self.address
-
-
-def user_functions(cm):
-    """The user force and motion functions of a compiled model (defaults when absent), as
-    :class:`FunctionPointer` arguments for the compiled kernels; found once per model."""
-    if cm._user_pointers is None:
-        uf = cm.user_force if cm.user_force is not None else no_user_force
-        um = cm.user_motion if cm.user_motion is not None else no_user_motion
-        cm._user_pointers = (FunctionPointer(uf, USER_FORCE_SIGNATURE),
-                             FunctionPointer(um, USER_MOTION_SIGNATURE))
-    return cm._user_pointers
-
-
-def evaluate_kernel(cm, ws, t: float, y: np.ndarray) -> int:
-    """Accelerations and reactions at state y = (q, v) into ``ws`` (status code)."""
-    uf, um = user_functions(cm)
-    return int(cm.kernel("evaluate")(cm.arrays, ws, uf, um, float(t),
-                                     np.ascontiguousarray(y, dtype=float)))
+#: Classic fixed-step RK4 over one chunk of output samples.
+RK4 = Kernel("rk4", _rk4_chunk, lambda M, W: types.void(
+    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, types.float64, types.float64, types.int64,
+    types.int64, F2, F2, F2, F1))
+#: Dormand–Prince 5(4) or 8(5,3) with error control and dense output over one chunk.
+EMBEDDED = Kernel("embedded", _embedded_rk_chunk, lambda M, W: types.void(
+    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, types.float64, F1, types.float64,
+    types.float64, types.float64, types.int64, F2, F2, F2, F1, types.boolean))
+#: The initial projection and sample (:func:`_start`).
+START = Kernel("start", _start, lambda M, W: types.int64(
+    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, types.float64, F1, F2, F2, F2))

@@ -25,9 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ModelError
-
-FIXED, REVOLUTE, PRISMATIC, FREE = 0, 1, 2, 3
+from ..base.codes import FIXED, FREE, PRISMATIC, REVOLUTE
+from ..base.errors import ModelError
 
 
 def _unit_axis(axis, owner: str) -> np.ndarray:

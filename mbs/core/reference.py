@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .joints import FREE, PRISMATIC, REVOLUTE
+from ..base.codes import FREE, PRISMATIC, REVOLUTE
+from .elements import CoordinateForce, CoordinateSpring, SpringDamper
 
 
 def _skew(v):
@@ -113,7 +114,6 @@ def reference_terms(model, q: np.ndarray, v: np.ndarray):
         A = pose[body][1]
         wrench[body] += np.concatenate([F, np.cross(u, A.T @ F)])
 
-    from .model import CoordinateForce, CoordinateSpring, SpringDamper
 
     for name in names:
         b = model.bodies[name]

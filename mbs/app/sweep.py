@@ -41,8 +41,9 @@ from types import ModuleType
 
 import numpy as np
 
+from ..solve.result import write_atomic
 from .registry import load_model, resolve_parameters
-from .result import write_atomic
+from .usage import EXIT_FAILED, UsageError, parse_value
 
 #: The file of finished cases (one JSON record per line) inside a sweep's output directory.
 CASES_FILE = "cases.jsonl"
@@ -72,7 +73,6 @@ _RESERVED = frozenset(_HEAD_KEYS + _OUTCOME_KEYS + ("case",))
 
 def _parse_scalar(text: str):
     """A grid value: true/false as 1/0, a number, or the stripped text (as ``--set`` parses)."""
-    from .cli import parse_value
 
     value = parse_value(text)
     return value.strip() if isinstance(value, str) else value
@@ -229,7 +229,7 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     ``meta`` holds the scenario and parameters) and the summary's key figures (a dict, empty
     when the module has no summary or the result has a single sample).
     """
-    from .simulate import simulate
+    from ..solve.simulate import simulate
 
     scenario = _scenario_name(module, scenario)
     sc = module.SCENARIOS[scenario]
@@ -706,7 +706,6 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
 
 def cmd_sweep(args) -> int:
     """``mbs sweep``: run the sweep; exit 0 when every case succeeded, 1 when some failed."""
-    from .cli import EXIT_FAILED, UsageError
     from .registry import list_models
 
     try:

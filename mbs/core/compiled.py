@@ -41,20 +41,15 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
-from .errors import ModelError
-from .flexible import WORK_SIZE
-from .joints import FREE, PRISMATIC
-
-# Prescribed-motion law kinds (``presc_kind``).
-LAW_CONSTANT = 0   # q = par[0]
-LAW_POLYNOMIAL = 1  # q = Σ par[i]·t^i, i < 8
-LAW_HARMONIC_PULSE = 2  # q̈ = par[0]·cos(par[1]·(t − par[2]) + par[4]) on [par[2], par[2]+par[3]]
-LAW_TABLE = 3  # piecewise-linear q̈ sampled at tab_t, q̇ and q integrated exactly
-LAW_USER = 4  # the user motion function
-LAW_SPINUP = 5  # smooth spin-up: q̇ = (Ωs/T)(t − T/(2π)·sin(2πt/T)) for t ≤ T, Ωs after
+from ..base.codes import FREE, PRISMATIC
+from ..base.errors import ModelError
+from ..base.signatures import combine_user_forces
+from ..flex.flexible import WORK_SIZE
+from .elements import CoordinateForce, CoordinateSpring, SpringDamper
+from .entry import evaluate
+from .prescribed import compile_prescribed
 
 
 class ModelArrays(NamedTuple):
@@ -233,16 +228,6 @@ class CompiledModel:
         state["_kernels"] = {}  # compiled entry points and function addresses: this process only
         state["_user_pointers"] = None
         return state
-
-    def kernel(self, name: str):
-        """The compiled kernel ``name`` of :func:`mbs.integrate.kernel` for this model, looked
-        up once."""
-        if name not in self._kernels:
-            from .integrate import kernel
-
-            types_ = (numba.typeof(self.arrays), numba.typeof(self.new_workspace()))
-            self._kernels[name] = kernel(name, self.arrays, None, types_)
-        return self._kernels[name]
 
     def __repr__(self) -> str:
         return (f"CompiledModel({self.name!r}: {self.arrays.nb} bodies, nq={self.arrays.nq}, "
@@ -430,7 +415,6 @@ def compile_model(model) -> CompiledModel:
                              "quaternion; choose a scalar coordinate")
         return qi, scal_v[scal_q.index(qi)]
 
-    from .model import CoordinateForce, CoordinateSpring, SpringDamper
 
     sds = [f for f in model.forces.values() if isinstance(f, SpringDamper)]
     css = [f for f in model.forces.values() if isinstance(f, CoordinateSpring)]
@@ -450,13 +434,11 @@ def compile_model(model) -> CompiledModel:
     for k, c in enumerate(cfs):
         cf_coeff[k, : c.coeffs.size] = c.coeffs
 
-    from .prescribed import compile_prescribed
 
     presc = compile_prescribed(model, q_names, v_names, scal_q, scal_v, q0, v0)
 
     user_force = None
     if model.user_forces:
-        from .kernels import combine_user_forces
 
         user_force = combine_user_forces(model.user_forces)
 
@@ -570,7 +552,6 @@ def _composite_flags(parent: np.ndarray, parent_node: np.ndarray, sup_ptr: np.nd
 def _check_mass_matrix(cm: CompiledModel) -> None:
     """The free block of M must be positive definite at the initial state; name the
     coordinate whose pivot fails (e.g. a massless body at the end of a chain)."""
-    from .kernels import evaluate
 
     ws = cm.new_workspace()
     q0 = cm.q0.copy()

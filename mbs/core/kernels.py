@@ -12,173 +12,26 @@ M = Σ J_bᵀ M_b J_b, B = Σ J_bᵀ (M_b γ_b + h_b), S = Σ J_bᵀ f_b (Eq. 10
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, types
 
-from .compiled import (
-    LAW_CONSTANT,
-    LAW_HARMONIC_PULSE,
-    LAW_POLYNOMIAL,
-    LAW_SPINUP,
-    LAW_TABLE,
-    LAW_USER,
+from ..base.codes import (
+    FREE,
+    NON_FINITE,
+    OK,
+    PRISMATIC,
+    REVOLUTE,
+    SINGULAR_MASS,
 )
-from .flexible import (
+from ..base.jit import hot
+from ..base.spatial import quat_derivative, quat_rotation_into
+from ..flex.flexible import (
     add_elastic_force,
     add_gravity_force,
     add_stiffening_force,
     flexible_body_terms,
 )
-from .jit import hot
-from .joints import FREE, PRISMATIC, REVOLUTE
-from .seismic import sample_motion
-from .spatial import quat_derivative, quat_rotation_into
-
-#: Signature of a user generalized force ``f(t, q, qd, Q)`` adding into ``Q``.
-USER_FORCE_SIGNATURE = types.void(
-    types.float64, types.float64[::1], types.float64[::1], types.float64[::1]
-)
-#: Signature of a user motion law ``f(t, i, out)`` writing q, q̇, q̈ into ``out[0:3]``.
-USER_MOTION_SIGNATURE = types.void(types.float64, types.int64, types.float64[::1])
-USER_FORCE_TYPE = types.FunctionType(USER_FORCE_SIGNATURE)
-USER_MOTION_TYPE = types.FunctionType(USER_MOTION_SIGNATURE)
-
-# Status codes of an evaluation / integration.
-OK = 0
-SINGULAR_MASS = 1
-NON_FINITE = 2
-MAX_STEPS = 3
-STEP_TOO_SMALL = 4
+from .motion import prescribed_motion
 
 
-@njit(USER_FORCE_SIGNATURE, cache=True)
-def no_user_force(t, q, qd, Q):  # pragma: no cover - trivial
-    """The default user force: adds nothing."""
-    return
-
-
-@njit(USER_MOTION_SIGNATURE, cache=True)
-def no_user_motion(t, i, out):  # pragma: no cover - trivial
-    """The default user motion law: at rest at zero."""
-    out[0] = 0.0
-    out[1] = 0.0
-    out[2] = 0.0
-
-
-def _is_signature_compiled(function, signature) -> bool:
-    try:
-        return any(s == signature.args for s in function.signatures)
-    except AttributeError:
-        return False
-
-
-def check_user_force(function) -> None:
-    """A user force must be a numba function compiled for :data:`USER_FORCE_SIGNATURE`."""
-    if not _is_signature_compiled(function, USER_FORCE_SIGNATURE):
-        raise TypeError(
-            f"user force {function!r} must be declared "
-            "@numba.njit(mbs.USER_FORCE_SIGNATURE) — f(t, q, qd, Q) adding into Q"
-        )
-
-
-def check_user_motion(function) -> None:
-    """A user motion law must be a numba function compiled for :data:`USER_MOTION_SIGNATURE`."""
-    if not _is_signature_compiled(function, USER_MOTION_SIGNATURE):
-        raise TypeError(
-            f"user motion {function!r} must be declared "
-            "@numba.njit(mbs.USER_MOTION_SIGNATURE) — f(t, i, out) writing q, q̇, q̈"
-        )
-
-
-def combine_user_forces(functions: list):
-    """One user-force function calling each of ``functions`` in turn."""
-    if len(functions) == 1:
-        return functions[0]
-    first = functions[0]
-    rest = combine_user_forces(functions[1:])
-
-    @njit(USER_FORCE_SIGNATURE)
-    def combined(t, q, qd, Q):
-        first(t, q, qd, Q)
-        rest(t, q, qd, Q)
-
-    return combined
-
-
-# --------------------------------------------------------------------------------------------
-# Prescribed motion laws
-# --------------------------------------------------------------------------------------------
-@hot()
-def prescribed_motion(m, i, t, out, user_motion):
-    """q, q̇, q̈ of prescribed coordinate ``i`` at time ``t`` into ``out[0:3]``."""
-    kind = m.presc_kind[i]
-    p = m.presc_par[i]
-    if kind == LAW_CONSTANT:
-        out[0] = p[0]
-        out[1] = 0.0
-        out[2] = 0.0
-    elif kind == LAW_POLYNOMIAL:
-        qv = 0.0
-        dv = 0.0
-        av = 0.0
-        for k in range(p.size - 1, -1, -1):
-            qv = qv * t + p[k]
-        for k in range(p.size - 1, 0, -1):
-            dv = dv * t + k * p[k]
-        for k in range(p.size - 1, 1, -1):
-            av = av * t + k * (k - 1) * p[k]
-        out[0] = qv
-        out[1] = dv
-        out[2] = av
-    elif kind == LAW_HARMONIC_PULSE:
-        amp, om, t0, dur, ph = p[0], p[1], p[2], p[3], p[4]
-        if t < t0:
-            out[0] = 0.0
-            out[1] = 0.0
-            out[2] = 0.0
-        else:
-            te = min(t - t0, dur)
-            # q̈ = a·cos(ω τ + φ); q̇ = a/ω (sin(ωτ+φ) − sin φ); q = a/ω² (cos φ − cos(ωτ+φ))
-            #     − a/ω sin φ · τ
-            vel = amp / om * (np.sin(om * te + ph) - np.sin(ph))
-            pos = amp / om**2 * (np.cos(ph) - np.cos(om * te + ph)) - amp / om * np.sin(ph) * te
-            if t - t0 <= dur:
-                out[0] = pos
-                out[1] = vel
-                out[2] = amp * np.cos(om * te + ph)
-            else:
-                out[0] = pos + vel * (t - t0 - dur)
-                out[1] = vel
-                out[2] = 0.0
-    elif kind == LAW_SPINUP:
-        ws_, T = p[0], p[1]
-        if t <= 0.0:
-            out[0] = 0.0
-            out[1] = 0.0
-            out[2] = 0.0
-        elif t <= T:
-            c = 2.0 * np.pi / T
-            out[0] = ws_ / T * (0.5 * t * t + (np.cos(c * t) - 1.0) / c**2)
-            out[1] = ws_ / T * (t - np.sin(c * t) / c)
-            out[2] = ws_ / T * (1.0 - np.cos(c * t))
-        else:
-            out[0] = ws_ / T * (0.5 * T * T) + ws_ * (t - T)
-            out[1] = ws_
-            out[2] = 0.0
-    elif kind == LAW_TABLE:
-        k0 = m.tab_ptr[i]
-        k1 = m.tab_ptr[i + 1]
-        d, vel, acc = sample_motion(m.tab_t[k0:k1], m.tab_a[k0:k1], m.tab_v[k0:k1],
-                                    m.tab_d[k0:k1], t)
-        out[0] = d
-        out[1] = vel
-        out[2] = acc
-    elif kind == LAW_USER:
-        user_motion(t, i, out)
-
-
-# --------------------------------------------------------------------------------------------
-# Kinematics (recursive, root to leaves)
-# --------------------------------------------------------------------------------------------
 @hot(inline="always")
 def _node_marker(m, b, p, node, q, Rm, s3):
     """Marker on node ``node`` of flexible parent ``p``: s3[7] = s_k + Φ_k·η_p (parent axes),
@@ -959,20 +812,3 @@ def project_state(m, y, t, ws, user_motion):
         n = np.sqrt(y[qa] ** 2 + y[qa + 1] ** 2 + y[qa + 2] ** 2 + y[qa + 3] ** 2)
         for i in range(4):
             y[qa + i] /= n
-
-
-def evaluate(cm, ws, t: float, q: np.ndarray, v: np.ndarray, terms_only: bool = False) -> int:
-    """Evaluate the model at (t, q, v) into ``ws``: M, B, S and, unless ``terms_only``, the
-    accelerations ``ws.qdd`` and reactions ``ws.reaction`` (user forces and laws included).
-    Returns a status code (0 = OK)."""
-    q = np.ascontiguousarray(q, dtype=float)
-    v = np.ascontiguousarray(v, dtype=float)
-    if terms_only:
-        ws.q[:] = q
-        ws.v[:] = v
-        equation_terms(cm.arrays, ws, ws.q, ws.v)
-        return OK
-    from .integrate import evaluate_kernel
-
-    y = np.concatenate([q, v])
-    return evaluate_kernel(cm, ws, t, y)

@@ -41,8 +41,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
-import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,10 +49,10 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from ..base.codes import FREE, PRISMATIC
+from ..base.errors import ModelError
 from . import geometry
-from .errors import ModelError
-from .joints import FREE, PRISMATIC
-from .viewer import Animation, VisualObject, export_html, keyframe_indices, serve_forever
+from .viewer import Animation, VisualObject, export_html, keyframe_indices
 
 __all__ = [
     "PALETTE",
@@ -64,7 +62,6 @@ __all__ = [
     "export_result_html",
     "result_animation",
     "scene_objects",
-    "view_command",
 ]
 
 #: Body colours (RGB 0..1), assigned in the model's body order to bodies that are drawn.
@@ -147,7 +144,7 @@ def _rest_kinematics(cm) -> tuple[np.ndarray, np.ndarray]:
 def _kinematics(cm, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World origins (F, nb, 3) and rotations body → world (F, nb, 3, 3) at positions q (F, nq),
     by the engine's kinematics kernel."""
-    from .kernels import kinematics
+    from ..core.kernels import kinematics
 
     m = cm.arrays
     ws = cm.new_workspace()
@@ -438,7 +435,7 @@ def _build_scene(cm) -> _Scene:
         add(VisualObject(f"point/{_part(pname)}", sphere, POINT_COLOR), int(m.pt_body[k]),
             _homogeneous(p=m.pt_pos[k]))
 
-    from .model import SpringDamper
+    from ..core.model import SpringDamper
 
     springs = [f.name for f in cm.builder.forces.values() if isinstance(f, SpringDamper)]
     if len(springs) != len(m.sd_a):
@@ -824,84 +821,6 @@ def export_result_html(
     return export_html(objects, anim, path, title=title, **options)
 
 
-def _load_run(target: str):
-    """The result at ``target`` (a run directory or a ``.npz``) and its model, rebuilt."""
-    from .cli import UsageError
-    from .registry import load_model, resolve_parameters
-    from .result import Result
-
-    p = Path(target)
-    if not p.exists():
-        raise UsageError(f"no such file or directory: {target}")
-    file = p / "result.npz" if p.is_dir() else p
-    if not file.is_file():
-        raise UsageError(f"no result.npz in directory {target}")
-    try:
-        result = Result.load(file)
-    except Exception as exc:  # numpy/zip/json raise many types for a file that is not a result
-        raise UsageError(f"cannot read a result from {file}: {exc}") from None
-    meta = result.meta if isinstance(result.meta, Mapping) else {}
-    name = meta.get("model")
-    if not name:
-        raise UsageError(f"{file} has no model metadata (meta['model']); it was not written by "
-                         "`mbs run` — export it from Python with mbs.scene.export_result_html")
-    try:
-        module = load_model(str(name))
-    except KeyError:
-        from .registry import list_models
-
-        raise UsageError(f"{file} comes from model {name!r}, which is not a known model. "
-                         f"Valid models: {', '.join(list_models())}") from None
-    scenario = meta.get("scenario")
-    if scenario is not None and scenario not in module.SCENARIOS:
-        raise UsageError(f"{file}: unknown scenario {scenario!r} for model {name!r}. "
-                         f"Valid scenarios: {', '.join(module.SCENARIOS)}")
-    try:
-        params = resolve_parameters(module, dict(meta.get("params") or {}), scenario)
-        model = module.build(**params)
-        if scenario is not None and hasattr(module, "prepare"):
-            module.prepare(model, scenario, params)
-        cm = model.compile()
-    except (KeyError, ModelError, TypeError) as exc:
-        msg = str(exc).strip("'\"")
-        raise UsageError(f"cannot rebuild model {name!r} from {file}: {msg}") from None
-    if list(cm.q_names) != list(result.coord_names):
-        raise UsageError(f"the model rebuilt from {file} has coordinates {cm.q_names}, the "
-                         f"result {result.coord_names}")
-    return cm, result
-
-
-def view_command(args) -> int:
-    """``mbs view DIR_OR_RESULT [--html FILE] [--scale S] [--speed V]``.
-
-    Loads ``result.npz`` (from a run directory, or the file itself), rebuilds the model from
-    the result's metadata (model, scenario, parameters, the module's ``prepare`` hook), and
-    either writes the page to FILE (exit 0) or serves it live on loopback, printing the URL,
-    until Ctrl-C (exit 0). Usage errors raise :class:`mbs.cli.UsageError`.
-    """
-    from .cli import UsageError
-
-    speed = float(getattr(args, "speed", 1.0) or 1.0)
-    if not np.isfinite(speed) or speed <= 0.0:
-        raise UsageError(f"--speed must be > 0, got {speed}")
-    scale = getattr(args, "scale", None)
-    if scale is not None and not (np.isfinite(scale) and scale > 0.0):
-        raise UsageError(f"--scale must be > 0, got {scale}")
-    cm, result = _load_run(args.path)
-    if getattr(args, "html", None):
-        out = Path(args.html)
-        if not out.parent.is_dir():
-            raise UsageError(f"directory does not exist: {out.parent}")
-        t0 = time.perf_counter()
-        export_result_html(cm, result, out, scale=scale, speed=speed)
-        print(f"wrote {out} ({time.perf_counter() - t0:.2f} s)")
-        return 0
-    objects, anim, title, options = _prepare_view(cm, result, scale, speed, 30.0, "auto")
-    print(f"{title}: {anim.n_frames} frames, {anim.duration:g} s", file=sys.stderr)
-    serve_forever(objects, anim, **options)
-    return 0
-
-
 # ----------------------------------------------------------------------------------------------
 # Bodies from meshes
 # ----------------------------------------------------------------------------------------------
@@ -962,7 +881,7 @@ def mode_result(cm, shape, *, amplitude: float = 1.0, frequency: float = 1.0, cy
     the mode's true frequency. Rotational (travelling, whirling) modes show their phase.
     Quaternion coordinates are not supported in ``shape``.
     """
-    from .result import Result
+    from ..solve.result import Result
 
     a = cm.arrays
     shape = np.asarray(shape, dtype=complex).ravel()

@@ -38,12 +38,12 @@ from typing import Any
 
 import numba
 import numpy as np
+from mbs.models.rotor_column import equations as ra
 
-from . import rotor_analytic as ra
-from .kernels import USER_FORCE_SIGNATURE
-from .registry import load_model
-from .result import Result, write_atomic, write_json_atomic
-from .simulate import simulate
+from mbs.app.registry import load_model
+from mbs.base.signatures import USER_FORCE_SIGNATURE
+from mbs.solve.result import Result, write_atomic, write_json_atomic
+from mbs.solve.simulate import simulate
 
 #: The model checked here (found through the model registry).
 MODEL = "rotor_column"

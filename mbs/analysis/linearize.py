@@ -57,9 +57,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .compiled import CompiledModel
-from .errors import ModelError
-from .kernels import OK, evaluate
+from ..base.codes import OK
+from ..base.errors import ModelError
+from ..core.compiled import CompiledModel
+from ..core.entry import evaluate
 
 __all__ = [
     "LinearModel",

@@ -7,10 +7,19 @@ import time
 
 import numpy as np
 
-from .compiled import CompiledModel
-from .errors import ModelError
-from .genalpha import NEWTON_FAILED
-from .integrate import (
+from ..base.codes import (
+    MAX_STEPS,
+    NEWTON_FAILED,
+    NON_FINITE,
+    OK,
+    SINGULAR_MASS,
+    STEP_TOO_SMALL,
+)
+from ..base.errors import ModelError
+from ..core.compiled import CompiledModel
+from ..core.entry import EVALUATE, RHS, entry_point, user_functions
+from .explicit import (
+    EMBEDDED,
     I_BAD,
     I_H,
     I_NFEV,
@@ -18,9 +27,10 @@ from .integrate import (
     I_NREJ,
     I_STATUS,
     I_STEPS,
-    user_functions,
+    RK4,
+    START,
 )
-from .kernels import MAX_STEPS, NON_FINITE, OK, SINGULAR_MASS, STEP_TOO_SMALL
+from .genalpha import GENALPHA
 from .result import Result
 
 METHODS = ("dopri5", "dop853", "rk4", "genalpha", "RK45", "DOP853", "LSODA", "Radau", "BDF")
@@ -137,7 +147,7 @@ def simulate(
     out_qdd = np.full((nt, a.nv), np.nan)
     out_reac = np.full((nt, a.presc_v.size), np.nan)
     # prescribed laws and unit quaternions imposed on y, and its sample into row 0
-    status0 = cm.kernel("start")(a, ws, uf, um, t0, y, out_y, out_qdd, out_reac)
+    status0 = entry_point(cm, START)(a, ws, uf, um, t0, y, out_y, out_qdd, out_reac)
     info = np.zeros(8)
     wall0 = time.perf_counter()
     prog = _Progress(progress, f"[mbs] {cm.name}", t_end)
@@ -153,7 +163,7 @@ def simulate(
                 raise ValueError(f"h must be > 0 s for {method}, got {h}")
             per_out = max(1, int(round((span / n_out) / h)))
             h_step = (span / n_out) / per_out
-            chunk_kernel = cm.kernel(method)
+            chunk_kernel = entry_point(cm, RK4 if method == "rk4" else GENALPHA)
             if method == "genalpha":
                 if a.quat_q.size:
                     raise ValueError("genalpha does not support free joints (quaternions) yet; "
@@ -166,7 +176,7 @@ def simulate(
                 info[7] = 0.0
         else:
             info[I_H] = min(1e-3 * span, max_step, span / n_out)
-            chunk_kernel = cm.kernel("embedded")
+            chunk_kernel = entry_point(cm, EMBEDDED)
         bounds = np.unique(np.linspace(1, nt, min(chunks, nt - 1) + 1).astype(int))
         try:
             for c0, c1 in zip(bounds[:-1], bounds[1:], strict=False):
@@ -251,8 +261,8 @@ def _solve_ivp(cm, ws, uf, um, y0, t_grid, method, rtol, atol, max_step, out_y, 
     from scipy.integrate import solve_ivp
 
     a = cm.arrays
-    ev = cm.kernel("evaluate")
-    rhs = cm.kernel("rhs")
+    ev = entry_point(cm, EVALUATE)
+    rhs = entry_point(cm, RHS)
     dy = np.empty_like(y0)
 
     def fun(t, y):

@@ -1,0 +1,87 @@
+"""``mbs view``: replay a run's result in the browser, or export its page."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from ..base.errors import ModelError
+from ..solve.result import Result
+from ..viz.scene import _prepare_view, export_result_html
+from ..viz.viewer import serve_forever
+from .registry import list_models, load_model, resolve_parameters
+from .usage import UsageError
+
+
+def _load_run(target: str):
+    """The result at ``target`` (a run directory or a ``.npz``) and its model, rebuilt."""
+    p = Path(target)
+    if not p.exists():
+        raise UsageError(f"no such file or directory: {target}")
+    file = p / "result.npz" if p.is_dir() else p
+    if not file.is_file():
+        raise UsageError(f"no result.npz in directory {target}")
+    try:
+        result = Result.load(file)
+    except Exception as exc:  # numpy/zip/json raise many types for a file that is not a result
+        raise UsageError(f"cannot read a result from {file}: {exc}") from None
+    meta = result.meta if isinstance(result.meta, Mapping) else {}
+    name = meta.get("model")
+    if not name:
+        raise UsageError(f"{file} has no model metadata (meta['model']); it was not written by "
+                         "`mbs run` — export it from Python with mbs.scene.export_result_html")
+    try:
+        module = load_model(str(name))
+    except KeyError:
+        raise UsageError(f"{file} comes from model {name!r}, which is not a known model. "
+                         f"Valid models: {', '.join(list_models())}") from None
+    scenario = meta.get("scenario")
+    if scenario is not None and scenario not in module.SCENARIOS:
+        raise UsageError(f"{file}: unknown scenario {scenario!r} for model {name!r}. "
+                         f"Valid scenarios: {', '.join(module.SCENARIOS)}")
+    try:
+        params = resolve_parameters(module, dict(meta.get("params") or {}), scenario)
+        model = module.build(**params)
+        if scenario is not None and hasattr(module, "prepare"):
+            module.prepare(model, scenario, params)
+        cm = model.compile()
+    except (KeyError, ModelError, TypeError) as exc:
+        msg = str(exc).strip("'\"")
+        raise UsageError(f"cannot rebuild model {name!r} from {file}: {msg}") from None
+    if list(cm.q_names) != list(result.coord_names):
+        raise UsageError(f"the model rebuilt from {file} has coordinates {cm.q_names}, the "
+                         f"result {result.coord_names}")
+    return cm, result
+
+
+def view_command(args) -> int:
+    """``mbs view DIR_OR_RESULT [--html FILE] [--scale S] [--speed V]``.
+
+    Loads ``result.npz`` (from a run directory, or the file itself), rebuilds the model from
+    the result's metadata (model, scenario, parameters, the module's ``prepare`` hook), and
+    either writes the page to FILE (exit 0) or serves it live on loopback, printing the URL,
+    until Ctrl-C (exit 0). Usage errors raise :class:`mbs.app.usage.UsageError`.
+    """
+    speed = float(getattr(args, "speed", 1.0) or 1.0)
+    if not np.isfinite(speed) or speed <= 0.0:
+        raise UsageError(f"--speed must be > 0, got {speed}")
+    scale = getattr(args, "scale", None)
+    if scale is not None and not (np.isfinite(scale) and scale > 0.0):
+        raise UsageError(f"--scale must be > 0, got {scale}")
+    cm, result = _load_run(args.path)
+    if getattr(args, "html", None):
+        out = Path(args.html)
+        if not out.parent.is_dir():
+            raise UsageError(f"directory does not exist: {out.parent}")
+        t0 = time.perf_counter()
+        export_result_html(cm, result, out, scale=scale, speed=speed)
+        print(f"wrote {out} ({time.perf_counter() - t0:.2f} s)")
+        return 0
+    objects, anim, title, options = _prepare_view(cm, result, scale, speed, 30.0, "auto")
+    print(f"{title}: {anim.n_frames} frames, {anim.duration:g} s", file=sys.stderr)
+    serve_forever(objects, anim, **options)
+    return 0
