@@ -90,12 +90,19 @@ def motion_reference(
     return d, v, a
 
 
-def piecewise_linear_integrals(a: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Node velocities [m/s] and displacements [m] of the piecewise-linear acceleration ``a``."""
-    v = np.zeros_like(a)
-    d = np.zeros_like(a)
-    v[1:] = np.cumsum(0.5 * dt * (a[:-1] + a[1:]))
-    d[1:] = np.cumsum(dt * v[:-1] + dt * dt * (2.0 * a[:-1] + a[1:]) / 6.0)
+def piecewise_linear_integrals(
+    a: np.ndarray, dt: float | np.ndarray, v0: float = 0.0, d0: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Node velocities [m/s] and displacements [m] of the acceleration ``a`` [m/s²] (float
+    array), linear between nodes ``dt`` [s] apart (one step, or the ``a.size − 1`` intervals),
+    from ``v0`` [m/s] and ``d0`` [m] at the first node: the exact integrals
+
+        v_{k+1} = v_k + h_k·(a_k + a_{k+1})/2,
+        d_{k+1} = d_k + h_k·v_k + h_k²·(2·a_k + a_{k+1})/6.
+    """
+    h = np.asarray(dt, dtype=np.float64)
+    v = np.cumsum(np.concatenate(([v0], 0.5 * h * (a[:-1] + a[1:]))))
+    d = np.cumsum(np.concatenate(([d0], h * v[:-1] + h * h * (2.0 * a[:-1] + a[1:]) / 6.0)))
     return v, d
 
 
@@ -167,7 +174,3 @@ def prescribed_motion(m, i, t, out, user_motion):
     elif kind == LAW_USER:
         user_motion(t, i, out)
 
-
-# --------------------------------------------------------------------------------------------
-# Kinematics (recursive, root to leaves)
-# --------------------------------------------------------------------------------------------

@@ -20,6 +20,8 @@ from ..base.codes import (
     LAW_USER,
 )
 from ..base.errors import ModelError
+from ..base.signatures import check_user_motion
+from .motion import piecewise_linear_integrals
 
 N_PAR = 8
 
@@ -129,13 +131,7 @@ class Table(MotionLaw):
             raise ModelError("Table law: t and a must be finite")
         if np.any(np.diff(t) <= 0):
             raise ModelError("Table law: t must increase strictly")
-        h = np.diff(t)
-        v = np.empty_like(t)
-        d = np.empty_like(t)
-        v[0], d[0] = self.v0, self.d0
-        for k in range(t.size - 1):
-            v[k + 1] = v[k] + h[k] * (a[k] + a[k + 1]) / 2.0
-            d[k + 1] = d[k] + h[k] * v[k] + h[k] ** 2 * (2.0 * a[k] + a[k + 1]) / 6.0
+        v, d = piecewise_linear_integrals(a, np.diff(t), float(self.v0), float(self.d0))
         return t, a, v, d
 
 
@@ -172,8 +168,6 @@ def compile_prescribed(model, q_names, v_names, scal_q, scal_v, q0, v0) -> dict:
             if user is not None and user is not law.function:
                 raise ModelError("all prescribed coordinates with a UserMotion law must share "
                                  "one function f(t, i, out) (dispatch on i inside it)")
-            from ..base.signatures import check_user_motion
-
             check_user_motion(law.function)
             user = law.function
     tab_ptr = [0]

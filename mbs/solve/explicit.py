@@ -1,11 +1,13 @@
-"""Time integrators as numba loops over one chunk of output samples.
+"""Explicit time integrators as numba loops over one chunk of output samples.
 
-``_rk4_chunk`` (classic fixed-step Runge–Kutta) and ``_embedded_rk_chunk`` (Dormand–Prince 5(4)
-or 8(5,3) with error control and dense output, Hairer, Nørsett & Wanner, *Solving ODE I*,
-II.5–II.6 and II.10) advance the state y = (q, v) and write, at each output time, the state, the
-accelerations and the reactions of the prescribed coordinates. The Python driver
-(:func:`mbs.simulate`) calls them chunk by chunk, so that progress and Ctrl-C act between chunks
-and what was computed before a failure is kept.
+``_rk4_chunk`` (classic fixed-step Runge–Kutta), ``_dopri5_chunk`` (Dormand–Prince 5(4) with
+its 4th-order dense output) and ``_dop853_chunk`` (Dormand–Prince 8(5,3) with its 7th-order
+dense output; Hairer, Nørsett & Wanner, *Solving ODE I*, II.4–II.6 and II.10) advance the state
+y = (q, v) and write, at each output time, the state, the accelerations and the reactions of the
+prescribed coordinates. The two adaptive pairs share their stage evaluation and step control.
+The Python driver (:func:`mbs.simulate`) calls them chunk by chunk, so that progress and Ctrl-C
+act between chunks and what was computed before a failure is kept; the ``info`` slots and the
+after-step block are those of :mod:`mbs.solve.chunk`.
 
 The kernels are compiled once for explicit signatures in which the user force and the user
 motion law are *function pointers* (``numba.types.FunctionType``), so one cached compilation
@@ -19,33 +21,24 @@ from numba import njit, types
 from scipy.integrate._ivp import dop853_coefficients
 
 from ..base.codes import MAX_STEPS, NON_FINITE, OK, SINGULAR_MASS, STEP_TOO_SMALL
+from ..base.jit import hot
 from ..base.signatures import USER_FORCE_TYPE, USER_MOTION_TYPE
 from ..core.entry import F1, F2, Kernel
-from ..core.kernels import accelerations, project_state, state_derivative
-
-# info[] layout written by the chunk kernels
-I_STATUS, I_NOUT, I_STEPS, I_NFEV, I_NREJ, I_BAD, I_T, I_H = range(8)
-
-
-@njit(cache=True)
-def _first_non_finite(y):
-    for i in range(y.size):
-        if not np.isfinite(y[i]):
-            return i
-    return -1
-
-
-@njit(cache=True)
-def _record(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac):
-    status = accelerations(m, ws, t, y, uf, um)
-    out_y[k, :] = y
-    out_qdd[k, :] = ws.qdd
-    out_reac[k, :] = ws.reaction
-    return status
+from ..core.kernels import state_derivative
+from .chunk import (
+    I_BAD,
+    I_H,
+    I_NREJ,
+    after_step,
+    end_chunk,
+    first_non_finite,
+    projected_sample,
+)
 
 
 def _rk4_chunk(m, ws, uf, um, y, t0, h, nsteps, out_every, out_y, out_qdd, out_reac, info):
-    """Fixed-step RK4: ``nsteps`` steps of ``h`` from ``t0``; an output every ``out_every``.
+    """Fixed-step RK4: ``nsteps`` steps of ``h`` [s] from ``t0`` [s]; an output every
+    ``out_every`` steps.
 
     The four stages run in one loop so that the (inlined) right-hand side appears once.
     """
@@ -77,21 +70,14 @@ def _rk4_chunk(m, ws, uf, um, y, t0, h, nsteps, out_every, out_y, out_qdd, out_r
             y[i] += h / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
         t = t0 + (step + 1) * h
         done = step + 1
-        project_state(m, y, t, ws, um)
-        bad = _first_non_finite(y)
-        if bad >= 0:
-            info[I_BAD] = bad
-            status = NON_FINITE
+        sample = nout if done % out_every == 0 else -1
+        status = after_step(m, ws, uf, um, t, y, sample, out_y, out_qdd, out_reac, info)
+        if status != OK:
             break
-        if (step + 1) % out_every == 0:
-            _record(m, ws, uf, um, t, y, nout, out_y, out_qdd, out_reac)
+        if sample >= 0:
             nfev += 1
             nout += 1
-    info[I_STATUS] = status
-    info[I_NOUT] = nout
-    info[I_STEPS] += done
-    info[I_NFEV] += nfev
-    info[I_T] = t
+    end_chunk(info, status, nout, done, nfev, t)
 
 
 RK4_C = np.array([0.0, 0.5, 0.5, 1.0])
@@ -124,41 +110,132 @@ D8_E3 = np.ascontiguousarray(dop853_coefficients.E3, dtype=float)
 D8_D = np.ascontiguousarray(dop853_coefficients.D, dtype=float)
 
 
-def _embedded_rk_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_y,
-                       out_qdd, out_reac, info, order8):
-    """Adaptive Dormand–Prince from ``t0`` through the output times ``t_out`` (> t0): the 5(4)
-    pair with its 4th-order dense output (DOPRI5), or with ``order8`` the 8(5,3) triple with
-    its 7th-order dense output (DOP853).
+D8_EXPONENT = -1.0 / 8.0  # step-size exponent −1/(p + 1) of DOP853, p = 7
+DP_EXPONENT = -1.0 / 5.0  # and of DOPRI5, p = 4
 
-    Error norm: RMS over the free coordinates (prescribed ones follow their laws exactly) of
-    e_i / (atol + rtol·max(|y_i|, |y_new,i|)), with e the 4th-order error estimate (DOPRI5) or
-    DOP853's blend ‖e5‖² / √(‖e5‖² + 0.01·‖e3‖²); the step changes by 0.9·err^(−1/(p+1)), p = 4
-    or 7, within [0.2, 10]. ``info[I_H]`` carries the step size in and out. Stages run in one
-    loop (one inlined right-hand side); the last stage, f(t + h, y_new), is reused as the next
-    step's first (first same as last).
-    """
-    ny = y.size
-    nq = m.nq
-    if order8:
-        A, C, E, E3 = D8_A, D8_C, D8_E5, D8_E3
-        n_stages = 13
-        exponent = -1.0 / 8.0
-    else:
-        A, C, E, E3 = DP_A, DP_C, DP_E, DP_E  # E3 unused: one error estimate
-        n_stages = 7
-        exponent = -1.0 / 5.0
-    K = np.empty((16, ny))
-    F = np.empty((7, ny))  # DOP853 dense-output coefficients of the current step
-    yt = np.empty(ny)
-    yo = np.empty(ny)
+# verdicts of the step control on a trial step
+STEP_ACCEPTED = 0
+STEP_REJECTED = 1  # retry with the smaller step returned
+STEP_FAILED = 2  # non-finite at the round-off floor of the step size
+
+
+@njit(cache=True)
+def _free_weights(m, ny):
+    """Weights of the error norm: 1 on the free coordinates, 0 on the prescribed ones (they
+    follow their laws exactly); and their number (at least 1)."""
     weight = np.ones(ny)
     for i in range(m.presc_v.size):
         weight[m.presc_q[i]] = 0.0
-        weight[nq + m.presc_v[i]] = 0.0
+        weight[m.nq + m.presc_v[i]] = 0.0
     nfree = 0.0
     for i in range(ny):
         nfree += weight[i]
-    nfree = max(nfree, 1.0)
+    return weight, max(nfree, 1.0)
+
+
+@njit(cache=True, inline="always")
+def _bounded_step(h, hmax, t, t_end, steps, max_steps):
+    """The next trial step [s]: at most ``hmax``, ending at ``t_end`` at the latest; and the
+    status (``MAX_STEPS`` once ``steps`` reach ``max_steps``, ``STEP_TOO_SMALL`` below the
+    round-off floor 1e-14·max(1, |t|))."""
+    if steps >= max_steps:
+        return h, MAX_STEPS
+    h = min(h, hmax)
+    if t + h > t_end:
+        h = t_end - t
+    if h < 1e-14 * max(1.0, abs(t)):
+        return h, STEP_TOO_SMALL
+    return h, OK
+
+
+@hot()
+def _stages(m, ws, uf, um, A, C, first, stop, K, y, yt, t, h):
+    """Stages ``first`` … ``stop`` − 1 of an explicit Runge–Kutta step of ``h`` [s] from
+    (t, y): K[s] = f(t + C_s·h, y + h·Σ_j A_sj·K_j), its argument left in ``yt``. Returns the
+    worst status of the evaluations and their number; a non-finite first stage f(t, y) stops
+    the loop at once (then fewer than ``stop − first`` evaluations). The stages run in one loop,
+    so that the (inlined) right-hand side appears once; ``hot`` (as the helpers of
+    :mod:`mbs.solve.chunk`), so that a call costs no reference counting of the arrays."""
+    worst = OK
+    for s in range(first, stop):
+        for i in range(y.size):
+            acc = y[i]
+            for j in range(s):
+                acc += h * A[s, j] * K[j, i]
+            yt[i] = acc
+        st = state_derivative(m, ws, t + C[s] * h, yt, K[s], uf, um)
+        if s == 0 and st == NON_FINITE:
+            return st, 1
+        worst = max(worst, st)
+    return worst, stop - first
+
+
+@hot()
+def _error_sum(E, K, n_stages, y, yt, weight, rtol, atol):
+    """Σ_i w_i·(e_i / sc_i)² with e = Σ_j E_j·K_j (an error estimate divided by h) and
+    sc_i = atol + rtol·max(|y_i|, |y_new,i|)."""
+    total = 0.0
+    for i in range(y.size):
+        e = 0.0
+        for j in range(n_stages):
+            e += E[j] * K[j, i]
+        sc = atol + rtol * max(abs(y[i]), abs(yt[i]))
+        total += weight[i] * (e / sc) ** 2
+    return total
+
+
+@hot()
+def _all_finite(y):
+    return first_non_finite(y) < 0
+
+
+@njit(cache=True, inline="always")
+def _step_control(err, finite, h, t, exponent):
+    """Acceptance of a trial step of ``h`` [s] at ``t`` [s] with the scaled error ``err`` and the
+    next step size: accepted when err ≤ 1, the step then changing by 0.9·err^exponent within
+    [0.2, 10] (10 for err = 0); rejected otherwise, the step shrinking by that factor (at least
+    0.2). A non-finite trial (``finite`` false or err not finite) is rejected with a tenth of
+    the step, and fails below 1e-10·max(1, |t|). Returns (verdict, next step size)."""
+    if not finite or not np.isfinite(err):
+        if h > 1e-10 * max(1.0, abs(t)):
+            return STEP_REJECTED, h * 0.1
+        return STEP_FAILED, h
+    if err <= 1.0:
+        fac = 0.9 * err ** exponent if err > 0 else 10.0
+        return STEP_ACCEPTED, h * min(10.0, max(0.2, fac))
+    return STEP_REJECTED, h * max(0.2, 0.9 * err ** exponent)
+
+
+@hot()
+def _non_finite_entry(yt, f_last):
+    """Index of the first non-finite entry of the failed trial state ``yt``, else of its
+    derivative ``f_last``."""
+    bad = first_non_finite(yt)
+    return bad if bad >= 0 else first_non_finite(f_last)
+
+
+@njit(cache=True, inline="always")
+def _output_due(t_out, nout, t_new):
+    """Whether output time ``t_out[nout]`` lies within the accepted step ending at ``t_new``."""
+    return nout < t_out.size and t_out[nout] <= t_new * (1.0 + 1e-15) + 1e-300
+
+
+def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_y, out_qdd,
+                  out_reac, info):
+    """Adaptive Dormand–Prince 5(4) from ``t0`` [s] through the output times ``t_out`` (> t0)
+    with the 4th-order dense output of DOPRI5's contd5.
+
+    Error norm: h·RMS over the free coordinates of e_i / (atol + rtol·max(|y_i|, |y_new,i|)),
+    e = Σ_j (b_j − b̂_j)·K_j the 4th-order error estimate; step control by
+    :func:`_step_control` with exponent −1/5. ``info[I_H]`` carries the step size in and out.
+    The last stage, f(t + h, y_new), is reused as the next step's first (first same as last).
+    """
+    ny = y.size
+    last = 6  # the FSAL stage
+    K = np.empty((7, ny))
+    yt = np.empty(ny)
+    yo = np.empty(ny)
+    weight, nfree = _free_weights(m, ny)
     t = t0
     h = info[I_H]
     nout = 0
@@ -169,157 +246,181 @@ def _embedded_rk_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps,
     t_end = t_out[t_out.size - 1]
     have_k0 = False
     while nout < t_out.size:
-        if steps >= max_steps:
-            status = MAX_STEPS
-            break
-        h = min(h, hmax)
-        if t + h > t_end:
-            h = t_end - t
-        if h < 1e-14 * max(1.0, abs(t)):
-            status = STEP_TOO_SMALL
-            break
-        s_worst = OK
-        for s in range(n_stages):
-            if s == 0 and have_k0:
-                continue
-            for i in range(ny):
-                acc = y[i]
-                for j in range(s):
-                    acc += h * A[s, j] * K[j, i]
-                yt[i] = acc
-            st = state_derivative(m, ws, t + C[s] * h, yt, K[s], uf, um)
-            nfev += 1
-            if s == 0:
-                have_k0 = True
-                if st == NON_FINITE:
-                    info[I_BAD] = _first_non_finite(y)
-                    status = NON_FINITE
-                    break
-            s_worst = max(s_worst, st)
+        h, status = _bounded_step(h, hmax, t, t_end, steps, max_steps)
         if status != OK:
             break
-        if s_worst == SINGULAR_MASS:
+        first = 1 if have_k0 else 0  # K[0] = f(t, y) is known after an accepted step
+        worst, evaluations = _stages(m, ws, uf, um, DP_A, DP_C, first, last + 1, K, y, yt, t, h)
+        nfev += evaluations
+        have_k0 = True
+        if evaluations < last + 1 - first:  # f(t, y) is not finite
+            info[I_BAD] = first_non_finite(y)
+            status = NON_FINITE
+            break
+        if worst == SINGULAR_MASS:
             status = SINGULAR_MASS
             break
         # yt now holds y_new (the last stage is evaluated at the solution)
-        err = 0.0
-        err3 = 0.0
-        finite = s_worst == OK
-        for i in range(ny):
-            e = 0.0
-            e3 = 0.0
-            for j in range(n_stages):
-                e += E[j] * K[j, i]
-            if order8:
-                for j in range(n_stages):
-                    e3 += E3[j] * K[j, i]
-            sc = atol + rtol * max(abs(y[i]), abs(yt[i]))
-            err += weight[i] * (e / sc) ** 2
-            err3 += weight[i] * (e3 / sc) ** 2
-            if not np.isfinite(yt[i]):
-                finite = False
-        if order8:
-            err = h * err / np.sqrt((err + 0.01 * err3) * nfree) if err + err3 > 0.0 else 0.0
-        else:
-            err = h * np.sqrt(err / nfree)
-        if not finite or not np.isfinite(err):
-            if h > 1e-10 * max(1.0, abs(t)):
-                h *= 0.1
-                nrej += 1
-                steps += 1
-                continue
-            bad = _first_non_finite(yt)
-            info[I_BAD] = bad if bad >= 0 else _first_non_finite(K[n_stages - 1])
+        err = h * np.sqrt(_error_sum(DP_E, K, last + 1, y, yt, weight, rtol, atol) / nfree)
+        verdict, h_next = _step_control(err, worst == OK and _all_finite(yt), h, t,
+                                        DP_EXPONENT)
+        if verdict == STEP_FAILED:
+            info[I_BAD] = _non_finite_entry(yt, K[last])
             status = NON_FINITE
             break
         steps += 1
-        if err <= 1.0:
-            t_new = t + h
-            last = n_stages - 1
-            dense_ready = False
-            # dense output for the output times in (t, t_new]
-            while nout < t_out.size and t_out[nout] <= t_new * (1.0 + 1e-15) + 1e-300:
-                th = (t_out[nout] - t) / h
-                th1 = 1.0 - th
-                if order8:
-                    if not dense_ready:
-                        # three more stages, then F = [Δy, h·f0 − Δy, 2Δy − h(f0 + f1), h·D·K]
-                        for s in range(13, 16):
-                            for i in range(ny):
-                                acc = y[i]
-                                for j in range(s):
-                                    acc += h * A[s, j] * K[j, i]
-                                yo[i] = acc
-                            state_derivative(m, ws, t + C[s] * h, yo, K[s], uf, um)
-                            nfev += 1
-                        for i in range(ny):
-                            dyi = yt[i] - y[i]
-                            F[0, i] = dyi
-                            F[1, i] = h * K[0, i] - dyi
-                            F[2, i] = 2.0 * dyi - h * (K[last, i] + K[0, i])
-                            for r in range(4):
-                                acc = 0.0
-                                for j in range(16):
-                                    acc += D8_D[r, j] * K[j, i]
-                                F[3 + r, i] = h * acc
-                        dense_ready = True
-                    for i in range(ny):
-                        acc = 0.0
-                        for r in range(6, -1, -1):  # Horner in θ and 1 − θ alternately
-                            acc = (acc + F[r, i]) * (th if r % 2 == 0 else th1)
-                        yo[i] = y[i] + acc
-                else:
-                    for i in range(ny):
-                        r2 = yt[i] - y[i]
-                        r3 = h * K[0, i] - r2
-                        r4 = r2 - h * K[last, i] - r3
-                        r5 = 0.0
-                        for j in range(7):
-                            r5 += DP_D[j] * K[j, i]
-                        yo[i] = y[i] + th * (r2 + th1 * (r3 + th * (r4 + th1 * h * r5)))
-                project_state(m, yo, t_out[nout], ws, um)
-                _record(m, ws, uf, um, t_out[nout], yo, nout, out_y, out_qdd, out_reac)
-                nfev += 1
-                nout += 1
-            for i in range(ny):
-                y[i] = yt[i]
-                K[0, i] = K[last, i]
-            t = t_new
-            project_state(m, y, t, ws, um)
-            bad = _first_non_finite(y)
-            if bad >= 0:
-                info[I_BAD] = bad
-                status = NON_FINITE
-                break
-            fac = 0.9 * err ** exponent if err > 0 else 10.0
-            h *= min(10.0, max(0.2, fac))
-        else:
+        if verdict == STEP_REJECTED:
             nrej += 1
-            h *= max(0.2, 0.9 * err ** exponent)
-    info[I_STATUS] = status
-    info[I_NOUT] = nout
-    info[I_STEPS] += steps
-    info[I_NFEV] += nfev
+            h = h_next
+            continue
+        t_new = t + h
+        while _output_due(t_out, nout, t_new):
+            th = (t_out[nout] - t) / h
+            th1 = 1.0 - th
+            for i in range(ny):
+                r2 = yt[i] - y[i]
+                r3 = h * K[0, i] - r2
+                r4 = r2 - h * K[last, i] - r3
+                r5 = 0.0
+                for j in range(7):
+                    r5 += DP_D[j] * K[j, i]
+                yo[i] = y[i] + th * (r2 + th1 * (r3 + th * (r4 + th1 * h * r5)))
+            projected_sample(m, ws, uf, um, t_out[nout], yo, nout, out_y, out_qdd, out_reac)
+            nfev += 1
+            nout += 1
+        for i in range(ny):
+            y[i] = yt[i]
+            K[0, i] = K[last, i]
+        t = t_new
+        status = after_step(m, ws, uf, um, t, y, -1, out_y, out_qdd, out_reac, info)
+        if status != OK:
+            break
+        h = h_next
+    end_chunk(info, status, nout, steps, nfev, t)
     info[I_NREJ] += nrej
-    info[I_T] = t
+    info[I_H] = h
+
+
+def _dop853_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_y, out_qdd,
+                  out_reac, info):
+    """Adaptive Dormand–Prince 8(5,3) from ``t0`` [s] through the output times ``t_out``
+    (> t0) with the 7th-order dense output of Hairer's DOP853.
+
+    Error norm: DOP853's blend h·‖e5‖² / √((‖e5‖² + 0.01·‖e3‖²)·n) of the 5th- and 3rd-order
+    estimates, ‖·‖² the sums over the free coordinates of (e_i / (atol + rtol·max(|y_i|,
+    |y_new,i|)))²; step control by :func:`_step_control` with exponent −1/8. ``info[I_H]``
+    carries the step size in and out. The last stage, f(t + h, y_new), is reused as the next
+    step's first (first same as last); the three extra stages of the dense output are
+    evaluated only for steps with output times.
+    """
+    ny = y.size
+    n_stages = 13
+    last = n_stages - 1  # the FSAL stage
+    K = np.empty((16, ny))
+    F = np.empty((7, ny))  # dense-output coefficients of the current step
+    yt = np.empty(ny)
+    yo = np.empty(ny)
+    weight, nfree = _free_weights(m, ny)
+    t = t0
+    h = info[I_H]
+    nout = 0
+    nfev = 0
+    steps = 0
+    nrej = 0
+    status = OK
+    t_end = t_out[t_out.size - 1]
+    have_k0 = False
+    while nout < t_out.size:
+        h, status = _bounded_step(h, hmax, t, t_end, steps, max_steps)
+        if status != OK:
+            break
+        first = 1 if have_k0 else 0  # K[0] = f(t, y) is known after an accepted step
+        worst, evaluations = _stages(m, ws, uf, um, D8_A, D8_C, first, n_stages, K, y, yt, t, h)
+        nfev += evaluations
+        have_k0 = True
+        if evaluations < n_stages - first:  # f(t, y) is not finite
+            info[I_BAD] = first_non_finite(y)
+            status = NON_FINITE
+            break
+        if worst == SINGULAR_MASS:
+            status = SINGULAR_MASS
+            break
+        # yt now holds y_new (the last stage is evaluated at the solution)
+        err5 = _error_sum(D8_E5, K, n_stages, y, yt, weight, rtol, atol)
+        err3 = _error_sum(D8_E3, K, n_stages, y, yt, weight, rtol, atol)
+        err = h * err5 / np.sqrt((err5 + 0.01 * err3) * nfree) if err5 + err3 > 0.0 else 0.0
+        verdict, h_next = _step_control(err, worst == OK and _all_finite(yt), h, t,
+                                        D8_EXPONENT)
+        if verdict == STEP_FAILED:
+            info[I_BAD] = _non_finite_entry(yt, K[last])
+            status = NON_FINITE
+            break
+        steps += 1
+        if verdict == STEP_REJECTED:
+            nrej += 1
+            h = h_next
+            continue
+        t_new = t + h
+        dense_ready = False
+        while _output_due(t_out, nout, t_new):
+            if not dense_ready:
+                # three more stages, then F = [Δy, h·f0 − Δy, 2Δy − h(f0 + f1), h·D·K]
+                _, evaluations = _stages(m, ws, uf, um, D8_A, D8_C, n_stages, 16, K, y, yo, t, h)
+                nfev += evaluations
+                for i in range(ny):
+                    dyi = yt[i] - y[i]
+                    F[0, i] = dyi
+                    F[1, i] = h * K[0, i] - dyi
+                    F[2, i] = 2.0 * dyi - h * (K[last, i] + K[0, i])
+                    for r in range(4):
+                        acc = 0.0
+                        for j in range(16):
+                            acc += D8_D[r, j] * K[j, i]
+                        F[3 + r, i] = h * acc
+                dense_ready = True
+            th = (t_out[nout] - t) / h
+            th1 = 1.0 - th
+            for i in range(ny):
+                acc = 0.0
+                for r in range(6, -1, -1):  # Horner in θ and 1 − θ alternately
+                    acc = (acc + F[r, i]) * (th if r % 2 == 0 else th1)
+                yo[i] = y[i] + acc
+            projected_sample(m, ws, uf, um, t_out[nout], yo, nout, out_y, out_qdd, out_reac)
+            nfev += 1
+            nout += 1
+        for i in range(ny):
+            y[i] = yt[i]
+            K[0, i] = K[last, i]
+        t = t_new
+        status = after_step(m, ws, uf, um, t, y, -1, out_y, out_qdd, out_reac, info)
+        if status != OK:
+            break
+        h = h_next
+    end_chunk(info, status, nout, steps, nfev, t)
+    info[I_NREJ] += nrej
     info[I_H] = h
 
 
 def _start(m, ws, uf, um, t, y, out_y, out_qdd, out_reac):
     """The initial state: prescribed laws and unit quaternions imposed on y, then its sample
     (state, accelerations, reactions) into row 0; returns the evaluation's status."""
-    project_state(m, y, t, ws, um)
-    return _record(m, ws, uf, um, t, y, 0, out_y, out_qdd, out_reac)
+    return projected_sample(m, ws, uf, um, t, y, 0, out_y, out_qdd, out_reac)
+
+
+def _embedded_signature(M, W):
+    """The numba signature of the adaptive chunks for model-array type M and workspace type W."""
+    return types.void(M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, types.float64, F1,
+                      types.float64, types.float64, types.float64, types.int64, F2, F2, F2, F1)
 
 
 #: Classic fixed-step RK4 over one chunk of output samples.
 RK4 = Kernel("rk4", _rk4_chunk, lambda M, W: types.void(
     M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, types.float64, types.float64, types.int64,
     types.int64, F2, F2, F2, F1))
-#: Dormand–Prince 5(4) or 8(5,3) with error control and dense output over one chunk.
-EMBEDDED = Kernel("embedded", _embedded_rk_chunk, lambda M, W: types.void(
-    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, types.float64, F1, types.float64,
-    types.float64, types.float64, types.int64, F2, F2, F2, F1, types.boolean))
+#: Dormand–Prince 5(4) with error control and dense output over one chunk.
+DOPRI5 = Kernel("dopri5", _dopri5_chunk, _embedded_signature)
+#: Dormand–Prince 8(5,3) with error control and dense output over one chunk.
+DOP853 = Kernel("dop853", _dop853_chunk, _embedded_signature)
 #: The initial projection and sample (:func:`_start`).
 START = Kernel("start", _start, lambda M, W: types.int64(
     M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, types.float64, F1, F2, F2, F2))

@@ -27,17 +27,7 @@ from ..base.codes import NEWTON_FAILED, NON_FINITE, OK, SINGULAR_MASS
 from ..base.signatures import USER_FORCE_TYPE, USER_MOTION_TYPE
 from ..core.entry import F1, F2, Kernel
 from ..core.kernels import project_state, state_derivative
-from .explicit import (
-    I_BAD,
-    I_H,
-    I_NFEV,
-    I_NOUT,
-    I_STATUS,
-    I_STEPS,
-    I_T,
-    _first_non_finite,
-    _record,
-)
+from .chunk import I_BAD, I_JAC, end_chunk, first_non_finite, record
 
 
 @njit(cache=True)
@@ -66,11 +56,12 @@ def _advance(y, out, x, qdd, acc, fv, qmap, nq, h, am, af, gam, beta, accept):
 
 def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_inf,
                     newton_tol, max_newton, out_y, out_qdd, out_reac, info, jac):
-    """``nsteps`` generalized-α steps of ``h`` from ``t0``; outputs every ``out_every`` steps.
+    """``nsteps`` generalized-α steps of ``h`` [s] from ``t0`` [s]; outputs every ``out_every``
+    steps.
 
     ``qdd`` (nv,) and ``acc`` (nv,) carry q̈_n and a_n between chunks; ``jac`` (nF, nF) carries
-    the inverted iteration matrix (``info[7] = 0`` forces a new one). Only scalar coordinates
-    (no quaternions) are supported; the caller checks.
+    the inverted iteration matrix, valid while ``info[I_JAC]`` is 1 (0 forces a new one). Only
+    scalar coordinates (no quaternions) are supported; the caller checks.
     """
     nq = m.nq
     nv = m.nv
@@ -95,7 +86,7 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
     nfev = 0
     status = OK
     done = 0
-    have_jac = info[I_H] > 0
+    have_jac = info[I_JAC] > 0
     for step in range(nsteps):
         tn = t + h
         for i in range(nF):
@@ -173,22 +164,21 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
         _advance(y, y, x, qdd, acc, fv, qmap, nq, h, am, af, gam, beta, True)
         t = t0 + (step + 1) * h
         done = step + 1
+        # the after-step block of mbs.solve.chunk.after_step, written out: called here, that
+        # function costs ~1 µs a step (its model and workspace arguments; LLVM does not inline
+        # it into this larger loop), ~15 % of a generalized-α step
         project_state(m, y, t, ws, um)
-        bad = _first_non_finite(y)
+        bad = first_non_finite(y)
         if bad >= 0:
             info[I_BAD] = bad
             status = NON_FINITE
             break
-        if (step + 1) % out_every == 0:
-            _record(m, ws, uf, um, t, y, nout, out_y, out_qdd, out_reac)
+        if done % out_every == 0:
+            record(m, ws, uf, um, t, y, nout, out_y, out_qdd, out_reac)
             nfev += 1
             nout += 1
-    info[I_STATUS] = status
-    info[I_NOUT] = nout
-    info[I_STEPS] += done
-    info[I_NFEV] += nfev
-    info[I_T] = t
-    info[I_H] = 1.0 if have_jac else 0.0  # slot 7 carries the iteration matrix's validity
+    end_chunk(info, status, nout, done, nfev, t)
+    info[I_JAC] = 1.0 if have_jac else 0.0
 
 
 #: Generalized-α over one chunk of output samples.

@@ -6,6 +6,7 @@ import sys
 import time
 
 import numpy as np
+from scipy.integrate import solve_ivp
 
 from ..base.codes import (
     MAX_STEPS,
@@ -18,18 +19,19 @@ from ..base.codes import (
 from ..base.errors import ModelError
 from ..core.compiled import CompiledModel
 from ..core.entry import EVALUATE, RHS, entry_point, user_functions
-from .explicit import (
-    EMBEDDED,
+from .chunk import (
     I_BAD,
     I_H,
+    I_JAC,
     I_NFEV,
     I_NOUT,
     I_NREJ,
     I_STATUS,
     I_STEPS,
-    RK4,
-    START,
+    I_T,
+    INFO_SIZE,
 )
+from .explicit import DOP853, DOPRI5, RK4, START
 from .genalpha import GENALPHA
 from .result import Result
 
@@ -148,7 +150,7 @@ def simulate(
     out_reac = np.full((nt, a.presc_v.size), np.nan)
     # prescribed laws and unit quaternions imposed on y, and its sample into row 0
     status0 = entry_point(cm, START)(a, ws, uf, um, t0, y, out_y, out_qdd, out_reac)
-    info = np.zeros(8)
+    info = np.zeros(INFO_SIZE)
     wall0 = time.perf_counter()
     prog = _Progress(progress, f"[mbs] {cm.name}", t_end)
     filled = 1
@@ -173,10 +175,10 @@ def simulate(
                 ga_qdd = ws.qdd.copy()
                 ga_acc = ws.qdd.copy()
                 ga_jac = np.zeros((a.free_v.size, a.free_v.size))
-                info[7] = 0.0
+                info[I_JAC] = 0.0  # no iteration matrix yet
         else:
             info[I_H] = min(1e-3 * span, max_step, span / n_out)
-            chunk_kernel = entry_point(cm, EMBEDDED)
+            chunk_kernel = entry_point(cm, DOP853 if method == "dop853" else DOPRI5)
         bounds = np.unique(np.linspace(1, nt, min(chunks, nt - 1) + 1).astype(int))
         try:
             for c0, c1 in zip(bounds[:-1], bounds[1:], strict=False):
@@ -193,13 +195,13 @@ def simulate(
                 else:
                     chunk_kernel(a, ws, uf, um, y, t_start, t_grid[c0:c1], rtol, atol,
                                  float(max_step), int(max_steps - info[I_STEPS]),
-                                 out_y[c0:c1], out_qdd[c0:c1], out_reac[c0:c1], info,
-                                 method == "dop853")
+                                 out_y[c0:c1], out_qdd[c0:c1], out_reac[c0:c1], info)
                 filled = c0 + int(info[I_NOUT])
                 prog.update(t_grid[filled - 1])
                 if int(info[I_STATUS]) != OK:
                     status = -1
-                    message = _failure_message(cm, int(info[I_STATUS]), float(info[6]), info)
+                    message = _failure_message(cm, int(info[I_STATUS]), float(info[I_T]),
+                                               info)
                     break
         except KeyboardInterrupt:
             status, message = 1, (f"Interrupted at t = {t_grid[filled - 1]:.6g} s; the "
@@ -258,8 +260,6 @@ def _failure_message(cm: CompiledModel, code: int, t: float, info) -> str:
 def _solve_ivp(cm, ws, uf, um, y0, t_grid, method, rtol, atol, max_step, out_y, out_qdd,
                out_reac):
     """Bridge to ``scipy.integrate.solve_ivp`` on the same compiled right-hand side."""
-    from scipy.integrate import solve_ivp
-
     a = cm.arrays
     ev = entry_point(cm, EVALUATE)
     rhs = entry_point(cm, RHS)

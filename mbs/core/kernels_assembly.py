@@ -1,0 +1,214 @@
+"""Numba assembly kernel: the equations of motion M·q̈ + B = S by virtual work (Eq. 10).
+
+M = Σ J_bᵀ M_b J_b, B = Σ J_bᵀ (M_b γ_b + h_b), S = Σ J_bᵀ f_b over the bodies, rigid and
+flexible (floating frame of reference, ``mbs.flex``); the M entries of subtrees flagged as
+composite come from :mod:`mbs.core.kernels_composite`. Must follow the kinematics and the
+applied forces; results go into the workspace.
+"""
+
+from __future__ import annotations
+
+from ..base.jit import hot
+from ..flex.flexible import (
+    add_elastic_force,
+    add_gravity_force,
+    add_stiffening_force,
+    flexible_body_terms,
+)
+from .kernels_composite import composite_mass_matrix
+from .kernels_scratch import FA_A0, FA_ALPHA, FA_LIN, S6_H, S6_MG_H, S6_MJ
+
+
+@hot()
+def _assemble_flexible(m, ws, b):
+    """Add flexible body b (floating frame of reference, ``mbs.flexible``) to M, B and S.
+
+    Its velocity is w_f = [ṙ; ω; η̇] = J_f·v with J_f = [J_b; rows selecting its modes], and its
+    equations M_f(η)·ẇ_f + h_f = f_f with f_f = gravity + [applied wrench; −K_e·η − D_e·η̇ −
+    K_g·η]. K_g uses the frame acceleration known before the solve: velocity products γ_b,
+    gravity and the accelerations of prescribed coordinates (FLEXIBLE_BODY.md, stiffening).
+    """
+    ne = m.body_ne[b]
+    ev = m.body_ev[b]
+    eq = m.body_eq[b]
+    n6 = 6 + ne
+    inv = m.inv[m.inv_ptr[b]:m.inv_ptr[b + 1]]
+    A = ws.A[b]
+    om = ws.w[b, 3:6]
+    eta = ws.q[eq:eq + ne]
+    etad = ws.v[ev:ev + ne]
+    Mf = ws.Mf[:n6, :n6]
+    hf = ws.hf[:n6]
+    ff = ws.ff[:n6]
+    gf = ws.gf[:n6]
+    flexible_body_terms(inv, ne, A, om, eta, etad, Mf, hf, ws.fw, True, True)
+    for r in range(n6):
+        ff[r] = 0.0
+    for r in range(6):
+        ff[r] = ws.f[b, r]
+    add_gravity_force(inv, ne, A, eta, m.gravity, ff, ws.fw)
+    add_elastic_force(inv, ne, eta, etad, ff)
+    # frame acceleration for the stiffening: γ_b + J_b,P·q̈_P; a0 = Aᵀ(R̈ − g), α = ω̇
+    fa = ws.fa  # rows FA_* (kernels_scratch)
+    for r in range(3):
+        lin = ws.gam[b, r] - m.gravity[r]
+        ang = ws.gam[b, 3 + r]
+        for a in range(m.presc_v.size):
+            j = m.presc_v[a]
+            lin += ws.J[b, r, j] * ws.qdd[j]
+            ang += ws.J[b, 3 + r, j] * ws.qdd[j]
+        fa[FA_LIN, r] = lin
+        fa[FA_ALPHA, r] = ang
+    for r in range(3):
+        fa[FA_A0, r] = (A[0, r] * fa[FA_LIN, 0] + A[1, r] * fa[FA_LIN, 1]
+                        + A[2, r] * fa[FA_LIN, 2])
+    add_stiffening_force(inv, ne, fa[FA_A0], fa[FA_ALPHA], om, eta, ff, ws.fw)
+    for r in range(n6):
+        acc = hf[r]
+        for k in range(6):
+            acc += Mf[r, k] * ws.gam[b, k]
+        gf[r] = acc
+    s0 = m.sup_ptr[b]
+    s1 = m.sup_ptr[b + 1]
+    sup_idx, J, M = m.sup_idx, ws.J, ws.M
+    gather = m.composite[b] > 0  # M from the composite inertia (composite_mass_matrix)
+    if gather:
+        for r in range(n6):
+            for c in range(n6):
+                ws.Ic[b, r, c] = Mf[r, c]
+    mj = ws.Fc  # the column M_f·J_f[:, i]
+    for a in range(s0, s1):
+        i = sup_idx[a]
+        if not gather:
+            if ev <= i < ev + ne:  # an own mode: J_b[:, i] = 0, J_f[:, i] selects it
+                for r in range(n6):
+                    mj[r] = Mf[r, 6 + i - ev]
+            else:
+                j0, j1, j2 = J[b, 0, i], J[b, 1, i], J[b, 2, i]
+                j3, j4, j5 = J[b, 3, i], J[b, 4, i], J[b, 5, i]
+                for r in range(n6):
+                    mj[r] = (Mf[r, 0] * j0 + Mf[r, 1] * j1 + Mf[r, 2] * j2 + Mf[r, 3] * j3
+                             + Mf[r, 4] * j4 + Mf[r, 5] * j5)
+            for bb in range(s0, a + 1):
+                j = sup_idx[bb]
+                if ev <= j < ev + ne:
+                    acc = mj[6 + j - ev]
+                else:
+                    acc = (J[b, 0, j] * mj[0] + J[b, 1, j] * mj[1] + J[b, 2, j] * mj[2]
+                           + J[b, 3, j] * mj[3] + J[b, 4, j] * mj[4] + J[b, 5, j] * mj[5])
+                M[j, i] += acc
+                if j != i:
+                    M[i, j] += acc
+        accb = 0.0
+        accs = 0.0
+        if ev <= i < ev + ne:
+            accb = gf[6 + i - ev]
+            accs = ff[6 + i - ev]
+        else:
+            for r in range(6):
+                accb += J[b, r, i] * gf[r]
+                accs += J[b, r, i] * ff[r]
+        ws.B[i] += accb
+        ws.S[i] += accs
+
+
+@hot(inline="always")
+def assemble(m, ws):
+    """M = Σ J_bᵀ M_b J_b, B = Σ J_bᵀ (M_b γ_b + h_b), S += Σ J_bᵀ f_b (virtual work).
+
+    Rigid body (frame origin O, mass centre c, inertia J_O about O, body axes):
+    M_b = [[m·I, −m·A·c̃], [m·c̃·Aᵀ, J_O]], h_b = [m·A·(ω×(ω×c)), ω×(J_O·ω)].
+    Subtrees flagged in ``m.composite`` get their M entries from composite inertias instead
+    (:func:`~mbs.core.kernels_composite.composite_mass_matrix`); B and S are summed body by
+    body for all.
+    """
+    nv = m.nv
+    sup_ptr, sup_idx, masses, inertia_o, com = m.sup_ptr, m.sup_idx, m.mass, m.inertia_o, m.com
+    J, A, w, gam, f, M, B, S = ws.J, ws.A, ws.w, ws.gam, ws.f, ws.M, ws.B, ws.S
+    Mb = ws.Mb
+    s6 = ws.s6  # the body's wrenches, rows S6_* (kernels_scratch)
+    for i in range(nv):
+        B[i] = 0.0
+        for j in range(nv):
+            M[i, j] = 0.0
+    for b in range(m.nb):
+        s0 = sup_ptr[b]
+        s1 = sup_ptr[b + 1]
+        mass = masses[b]
+        if m.body_ne[b] > 0:
+            _assemble_flexible(m, ws, b)
+            continue
+        gather = m.composite[b] > 0  # M from the composite inertia (composite_mass_matrix)
+        if gather:
+            for r in range(6):
+                for k in range(6):
+                    ws.Ic[b, r, k] = 0.0
+        if mass > 0.0 or inertia_o[b, 0, 0] + inertia_o[b, 1, 1] + inertia_o[b, 2, 2] > 0.0:
+            c0, c1, c2 = com[b, 0], com[b, 1], com[b, 2]
+            for i in range(3):
+                # (A·c̃)_{i,:}: column j of c̃ is c × e_j
+                ac0 = A[b, i, 1] * c2 - A[b, i, 2] * c1
+                ac1 = A[b, i, 2] * c0 - A[b, i, 0] * c2
+                ac2 = A[b, i, 0] * c1 - A[b, i, 1] * c0
+                Mb[i, 3] = -mass * ac0
+                Mb[i, 4] = -mass * ac1
+                Mb[i, 5] = -mass * ac2
+                Mb[3, i] = -mass * ac0
+                Mb[4, i] = -mass * ac1
+                Mb[5, i] = -mass * ac2
+                for j in range(3):
+                    Mb[i, j] = mass if i == j else 0.0
+                    Mb[3 + i, 3 + j] = inertia_o[b, i, j]
+            o0, o1, o2 = w[b, 3], w[b, 4], w[b, 5]
+            # ω × (ω × c)
+            x0 = o1 * c2 - o2 * c1
+            x1 = o2 * c0 - o0 * c2
+            x2 = o0 * c1 - o1 * c0
+            y0 = o1 * x2 - o2 * x1
+            y1 = o2 * x0 - o0 * x2
+            y2 = o0 * x1 - o1 * x0
+            for i in range(3):
+                s6[S6_H, i] = mass * (A[b, i, 0] * y0 + A[b, i, 1] * y1 + A[b, i, 2] * y2)
+            # ω × (J_O·ω)
+            h0 = inertia_o[b, 0, 0] * o0 + inertia_o[b, 0, 1] * o1 + inertia_o[b, 0, 2] * o2
+            h1 = inertia_o[b, 1, 0] * o0 + inertia_o[b, 1, 1] * o1 + inertia_o[b, 1, 2] * o2
+            h2 = inertia_o[b, 2, 0] * o0 + inertia_o[b, 2, 1] * o1 + inertia_o[b, 2, 2] * o2
+            s6[S6_H, 3] = o1 * h2 - o2 * h1
+            s6[S6_H, 4] = o2 * h0 - o0 * h2
+            s6[S6_H, 5] = o0 * h1 - o1 * h0
+            for r in range(6):
+                acc = s6[S6_H, r]
+                for k in range(6):
+                    acc += Mb[r, k] * gam[b, k]
+                s6[S6_MG_H, r] = acc
+            if gather:
+                for r in range(6):
+                    for k in range(6):
+                        ws.Ic[b, r, k] = Mb[r, k]
+            for a in range(s0, s1):
+                i = sup_idx[a]
+                if not gather:
+                    for r in range(6):
+                        acc = 0.0
+                        for k in range(6):
+                            acc += Mb[r, k] * J[b, k, i]
+                        s6[S6_MJ, r] = acc
+                    for bb in range(s0, a + 1):
+                        j = sup_idx[bb]
+                        acc = 0.0
+                        for r in range(6):
+                            acc += J[b, r, j] * s6[S6_MJ, r]
+                        M[j, i] += acc
+                        if j != i:
+                            M[i, j] += acc
+                acc = 0.0
+                for r in range(6):
+                    acc += J[b, r, i] * s6[S6_MG_H, r]
+                B[i] += acc
+        for a in range(s0, s1):
+            i = sup_idx[a]
+            acc = 0.0
+            for r in range(6):
+                acc += J[b, r, i] * f[b, r]
+            S[i] += acc
+    composite_mass_matrix(m, ws)

@@ -1,0 +1,88 @@
+"""What every integrator chunk shares: the ``info`` layout, the samples and the after-step block.
+
+An integrator runs as a numba loop over one chunk of output samples (:mod:`mbs.solve.explicit`,
+:mod:`mbs.solve.genalpha`); :func:`mbs.simulate` calls it chunk by chunk and reads the chunk's
+outcome and the run's counters from the float array ``info`` (``INFO_SIZE`` slots, named
+below). Each slot holds one quantity.
+
+The helpers that take the model and the workspace are ``hot`` kernels (:mod:`mbs.base.jit`):
+called from an integrator's loop they cost no reference counting of those ~130 arrays, which
+an ordinary numba function (or one inlined into the loop) pays on every call, ~1 µs a step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..base.codes import NON_FINITE, OK
+from ..base.jit import hot
+from ..core.kernels import accelerations, project_state
+
+I_STATUS = 0  # status code of the last chunk (mbs.base.codes: OK, NON_FINITE, …)
+I_NOUT = 1  # output samples the last chunk wrote
+I_STEPS = 2  # steps taken, rejected ones included (summed over the chunks)
+I_NFEV = 3  # right-hand-side evaluations (summed over the chunks)
+I_NREJ = 4  # rejected steps of the adaptive methods (summed over the chunks)
+I_BAD = 5  # index in y of the first non-finite entry, after a NON_FINITE stop
+I_T = 6  # time reached by the last chunk [s]
+I_H = 7  # adaptive methods: the next step size, carried from chunk to chunk [s]
+I_JAC = 8  # generalized-α: 1 while the inverted iteration matrix carried in ``jac`` is valid
+INFO_SIZE = 9
+
+
+@hot()
+def first_non_finite(y):
+    """Index of the first NaN or infinite entry of ``y``, or −1."""
+    for i in range(y.size):
+        if not np.isfinite(y[i]):
+            return i
+    return -1
+
+
+@hot()
+def record(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac):
+    """Sample k at time ``t`` [s]: the state y, its accelerations and the reactions of the
+    prescribed coordinates (one evaluation); returns the evaluation's status."""
+    status = accelerations(m, ws, t, y, uf, um)
+    for i in range(y.size):
+        out_y[k, i] = y[i]
+    for i in range(ws.qdd.size):
+        out_qdd[k, i] = ws.qdd[i]
+    for i in range(ws.reaction.size):
+        out_reac[k, i] = ws.reaction[i]
+    return status
+
+
+@hot()
+def projected_sample(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac):
+    """y put on the prescribed laws at ``t`` [s] with unit quaternions, then recorded as sample
+    k (:func:`record`); returns the evaluation's status."""
+    project_state(m, y, t, ws, um)
+    return record(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac)
+
+
+@hot()
+def after_step(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac, info):
+    """The block after every accepted step to time ``t`` [s]: y's prescribed coordinates put on
+    their laws and its quaternions normalized, y checked (a non-finite entry: its index into
+    ``info[I_BAD]``, and ``NON_FINITE`` returned), then, for k ≥ 0, y recorded as sample k (one
+    evaluation). Returns ``OK`` or ``NON_FINITE``."""
+    project_state(m, y, t, ws, um)
+    bad = first_non_finite(y)
+    if bad >= 0:
+        info[I_BAD] = bad
+        return NON_FINITE
+    if k >= 0:
+        record(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac)
+    return OK
+
+
+@hot()
+def end_chunk(info, status, nout, steps, nfev, t):
+    """The chunk's outcome into ``info``: its status, samples written and time reached [s];
+    its steps and evaluations added to the run's counts."""
+    info[I_STATUS] = status
+    info[I_NOUT] = nout
+    info[I_STEPS] += steps
+    info[I_NFEV] += nfev
+    info[I_T] = t
