@@ -9,10 +9,10 @@ coefficient 1.193, Timoshenko's simply supported beam, and the textbook element 
 import numpy as np
 import pytest
 import scipy.linalg
-from mbs.models.rotor_column.column import PAPER_COLUMN, column_figures, paper_column
 from scipy.optimize import brentq
 
 from mbs.flex.fem import beam_fe, beam_modes, modal_reduction, tube_section
+from mbs.models.rotor_column.column import PAPER_COLUMN, column_figures, paper_column
 
 # Exact Euler–Bernoulli cantilever eigenvalues β_n L (roots of 1 + cos λ cosh λ = 0).
 LAMBDA_CF = (1.8751040687, 4.6940911330, 7.8547574382)

@@ -16,7 +16,7 @@ from .joints import Joint
 WORLD = "world"
 
 
-def _vector(value, n: int, what: str) -> np.ndarray:
+def as_vector(value, n: int, what: str) -> np.ndarray:
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -30,17 +30,9 @@ def _vector(value, n: int, what: str) -> np.ndarray:
     return a
 
 
-def _scalar(value, what: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ModelError(f"{what} must be a number, got {value!r}") from None
-    if not np.isfinite(v):
-        raise ModelError(f"{what} must be finite (no NaN or inf), got {v}")
-    return v
+#: A finite real scalar, or a ModelError naming it (the name :mod:`mbs.core.model` imports).
 
-
-def _rotation(value, what: str) -> np.ndarray:
+def as_rotation(value, what: str) -> np.ndarray:
     if value is None:
         return np.eye(3)
     r = np.asarray(value, dtype=float)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..base.checks import finite_scalar
 from ..base.codes import FIXED, FREE, PRISMATIC, REVOLUTE
 from ..base.errors import ModelError
 
@@ -39,16 +40,6 @@ def _unit_axis(axis, owner: str) -> np.ndarray:
     if n < 1e-12:
         raise ModelError(f"{owner}: axis has zero length, got {a.tolist()}")
     return a / n
-
-
-def _finite_scalar(value, what: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ModelError(f"{what} must be a number, got {value!r}") from None
-    if not np.isfinite(v):
-        raise ModelError(f"{what} must be finite, got {v}")
-    return v
 
 
 @dataclass
@@ -113,8 +104,8 @@ class Revolute(Joint):
 
     def initial(self, body):
         return (
-            np.array([_finite_scalar(self.q0, f"revolute joint of body '{body}': q0")]),
-            np.array([_finite_scalar(self.qd0, f"revolute joint of body '{body}': qd0")]),
+            np.array([finite_scalar(self.q0, f"revolute joint of body '{body}': q0")]),
+            np.array([finite_scalar(self.qd0, f"revolute joint of body '{body}': qd0")]),
         )
 
 
@@ -139,8 +130,8 @@ class Prismatic(Joint):
 
     def initial(self, body):
         return (
-            np.array([_finite_scalar(self.q0, f"prismatic joint of body '{body}': q0")]),
-            np.array([_finite_scalar(self.qd0, f"prismatic joint of body '{body}': qd0")]),
+            np.array([finite_scalar(self.q0, f"prismatic joint of body '{body}': q0")]),
+            np.array([finite_scalar(self.qd0, f"prismatic joint of body '{body}': qd0")]),
         )
 
 

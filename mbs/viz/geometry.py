@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from ..base.checks import finite_scalar, positive_int
+
 __all__ = [
     "SUPPORTED_MESH_FORMATS",
     "axes_triad",
@@ -40,20 +42,15 @@ _AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
 
 def _positive(name: str, value: float) -> float:
-    """Return ``value`` as a float, or raise when it is not a finite positive number."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"`{name}` must be a number, got {value!r}") from None
-    if not np.isfinite(v) or v <= 0.0:
-        raise ValueError(f"`{name}` must be finite and > 0, got {value!r}")
-    return v
+    """``value`` as a float > 0 (:func:`~mbs.base.checks.finite_scalar`; TypeError when it is
+    not a real number, ValueError when it is not finite or not > 0)."""
+    return finite_scalar(value, f"`{name}`", minimum=0.0, strict=True, error=ValueError,
+                         type_error=TypeError)
 
 
 def _sections(sections: int) -> int:
-    if isinstance(sections, bool) or not isinstance(sections, (int, np.integer)) or sections < 3:
-        raise ValueError(f"`sections` must be an integer >= 3, got {sections!r}")
-    return int(sections)
+    """The number of sides of a polygon, an int >= 3 (ValueError otherwise)."""
+    return positive_int(sections, "`sections`", minimum=3, error=ValueError)
 
 
 def _axis_vector(axis: str | Sequence[float]) -> np.ndarray:
@@ -142,11 +139,8 @@ def tube(
     """
     d_o = _positive("D_outer", D_outer)
     h = _positive("length", length)
-    try:
-        d_i = float(D_inner)
-    except (TypeError, ValueError):
-        raise TypeError(f"`D_inner` must be a number, got {D_inner!r}") from None
-    if not np.isfinite(d_i) or d_i < 0.0 or d_i >= d_o:
+    d_i = finite_scalar(D_inner, "`D_inner`", error=ValueError, type_error=TypeError)
+    if d_i < 0.0 or d_i >= d_o:
         raise ValueError(
             f"`D_inner` must satisfy 0 <= D_inner < D_outer = {d_o!r} m, got {D_inner!r}"
         )
@@ -209,14 +203,9 @@ def tapered_blade(
     c1 = _positive("tip_chord", tip_chord)
     t0 = _positive("thickness", thickness)
     t1 = t0 if tip_thickness is None else _positive("tip_thickness", tip_thickness)
-    tw = float(twist)
-    if not np.isfinite(tw):
-        raise ValueError(f"`twist` must be finite [rad], got {twist!r}")
-    if isinstance(n_sections, bool) or not isinstance(n_sections, (int, np.integer)):
-        raise ValueError(f"`n_sections` must be an integer >= 2, got {n_sections!r}")
-    n = int(n_sections) if tw != 0.0 else 2
-    if n < 2:
-        raise ValueError(f"`n_sections` must be an integer >= 2, got {n_sections!r}")
+    tw = finite_scalar(twist, "`twist`", error=ValueError, type_error=TypeError)
+    n_sec = positive_int(n_sections, "`n_sections`", minimum=2, error=ValueError)
+    n = n_sec if tw != 0.0 else 2
 
     s = np.linspace(0.0, 1.0, n)
     chord = c0 + (c1 - c0) * s

@@ -1,0 +1,109 @@
+"""Inertia shape integrals and geometric-stiffening tensors of a lumped-node flexible body.
+
+The integrals are the coefficients of the body's equations (closed forms and packed layout in
+:mod:`mbs.flex.kernels`); the stiffening tensors those of a beam along body ``x`` clamped at
+node 0 (FLEXIBLE_BODY.md, "Geometric stiffening").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..base.errors import ModelError
+
+__all__ = ["beam_stiffening_tensors", "compute_invariants", "segment_geometric_stiffness"]
+
+
+def _skew_stack(v: NDArray) -> NDArray:
+    """(N, 3, 3) skew matrices of the rows of ``v`` (N, 3)."""
+    s = np.zeros((v.shape[0], 3, 3))
+    s[:, 0, 1], s[:, 0, 2] = -v[:, 2], v[:, 1]
+    s[:, 1, 0], s[:, 1, 2] = v[:, 2], -v[:, 0]
+    s[:, 2, 0], s[:, 2, 1] = -v[:, 1], v[:, 0]
+    return s
+
+
+_EPS = np.zeros((3, 3, 3))
+_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
+_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
+
+
+def compute_invariants(masses: NDArray, positions: NDArray, inertias: NDArray, phi: NDArray,
+                        psi: NDArray) -> dict[str, NDArray]:
+    """The inertia shape integrals (:mod:`mbs.flex.kernels`), vectorized over the nodes."""
+    m, s = masses, positions
+    Me = (np.einsum("k,kai,kaj->ij", m, phi, phi)
+          + np.einsum("kai,kab,kbj->ij", psi, inertias, psi))
+    return {
+        "mass": np.array([m.sum()]),
+        "c0": m @ s,
+        "C1": np.einsum("k,kai->ai", m, phi),
+        "Ct": np.einsum("k,kab,kbj->aj", m, _skew_stack(s), phi),
+        "X": np.einsum("k,abc,kbi,kcj->ija", m, _EPS, phi, phi),
+        "P0": np.einsum("k,ka,kb->ab", m, s, s),
+        "P1": np.einsum("k,ka,kbi->iab", m, s, phi),
+        "P2": np.einsum("k,kai,kbj->ijab", m, phi, phi),
+        "Jr": inertias.sum(axis=0),
+        "JPsi": np.einsum("kab,kbj->aj", inertias, psi),
+        "Me": 0.5 * (Me + Me.T),
+    }
+
+
+def segment_geometric_stiffness(positions: ArrayLike, phi: ArrayLike) -> NDArray:
+    """Geometric stiffness per unit tension of the segments between consecutive nodes.
+
+    For segment ``e`` from node ``e`` to ``e+1`` of a beam along body ``x``, with the transverse
+    slopes ``Φ'_e = (Φ_{e+1} − Φ_e)_{y,z} / Δx``: ``G_e = Φ'_eᵀ·Φ'_e·Δx`` (ne × ne), so that
+    ``K_g = Σ_e N_e·G_e`` is the slope formula of FLEXIBLE_BODY.md. Returns (N−1, ne, ne).
+    """
+    s = np.asarray(positions, dtype=float)
+    f = np.asarray(phi, dtype=float)
+    dx = np.diff(s[:, 0])
+    slope = np.diff(f[:, 1:3, :], axis=0) / dx[:, None, None]  # (N−1, 2, ne)
+    return np.einsum("eci,ecj,e->eij", slope, slope, dx)
+
+
+def beam_stiffening_tensors(name: str, positions: ArrayLike, masses: ArrayLike,
+                            phi: ArrayLike, segment_stiffness: ArrayLike | None = None
+                            ) -> tuple[NDArray, NDArray, NDArray]:
+    """Stiffening tensors ``(Ka, Kalpha, Komega)`` of a beam along body ``x`` clamped at node 0.
+
+    The axial force of segment ``e`` (nodes ``e``, ``e+1``) carries the inertial load of the
+    nodes beyond it, ``N_e = −Σ_{j>e} m_j e_xᵀ(a0 + ω̇ × s_j + ω × (ω × s_j))`` (FLEXIBLE_BODY.md),
+    split into its parts: ``e_xᵀ(ω̇ × s) = ω̇_y s_z − ω̇_z s_y`` and
+    ``e_xᵀ(ω × (ω × s)) = ω_x (ω·s) − |ω|² s_x``; then ``K_g = Σ_e N_e G_e`` with ``G_e`` from
+    :func:`segment_geometric_stiffness` unless given as ``segment_stiffness`` (N−1, ne, ne).
+    Shapes: (3, ne, ne), (3, ne, ne), (3, 3, ne, ne).
+
+    Raises:
+        ModelError: the node stations ``x`` are not strictly increasing from node 0.
+    """
+    s = np.asarray(positions, dtype=float)
+    m = np.asarray(masses, dtype=float)
+    x = s[:, 0]
+    if s.shape[0] < 2 or np.any(np.diff(x) <= 0.0):
+        raise ModelError(
+            f"flexible body '{name}': geometric stiffening from the nodes needs a beam along "
+            f"body x with node 0 at the root and strictly increasing x, got x = {x.tolist()}; "
+            "give stiffening_tensors or set stiffening=False")
+    Ge = (segment_geometric_stiffness(s, phi) if segment_stiffness is None
+          else np.asarray(segment_stiffness, dtype=float))
+    # Σ_{j>e} of node quantities: reversed cumulative sums, shifted by one node.
+    def beyond(values: NDArray) -> NDArray:
+        return np.cumsum(values[::-1])[::-1][1:]
+
+    n_a = np.zeros((3, x.size - 1))
+    n_a[0] = -beyond(m)
+    n_alpha = np.zeros((3, x.size - 1))
+    n_alpha[1] = -beyond(m * s[:, 2])
+    n_alpha[2] = beyond(m * s[:, 1])
+    n_omega = np.zeros((3, 3, x.size - 1))
+    for i in range(3):
+        for j in range(3):
+            c = (s[:, j] if i == 0 else 0.0) - (s[:, 0] if i == j else 0.0)
+            n_omega[i, j] = -beyond(m * c)
+    n_omega = 0.5 * (n_omega + n_omega.transpose(1, 0, 2))
+    return (np.einsum("ie,epq->ipq", n_a, Ge), np.einsum("ie,epq->ipq", n_alpha, Ge),
+            np.einsum("ije,epq->ijpq", n_omega, Ge))
+

@@ -1,0 +1,535 @@
+"""Numba kernels of a modal flexible body, and the packed layout of its inertia invariants.
+
+The body, its equations and the node kinematics are described in :mod:`mbs.flexible`
+(FLEXIBLE_BODY.md); the invariants are computed by :func:`mbs.flex.body.flexible_body`.
+
+Invariants in closed form
+-------------------------
+With the second-moment tensor of the deformed body ``P(η) = Σ m_k u_k u_kᵀ`` and, per mode,
+``T_i(η) = Σ m_k Φ_k,i u_kᵀ = P1_iᵀ + Σ_j η_j P2_ij`` (``Φ_k,i`` the column ``i`` of ``Φ_k``):
+
+- ``S(η) = Σ m u_k = c0 + C1·η``;  ``P(η) = P0 + Σ_i η_i (P1_i + T_i)``
+- ``M_RR = m·I``, ``M_Rω = −A·S̃``, ``M_Rη = A·C1``
+- ``M_ωω = tr(P)·I − P + Jr`` (``Σ m ũᵀũ + Σ J``),
+  ``M_ωη[:, j] = Ct[:, j] + Σ_i η_i X_ij + JPsi[:, j]``
+- ``M_ηη = Me``
+- ``h_R = A·(ω × (ω × S) + 2·ω × (C1·η̇))``
+- ``h_ω = −ω × (P·ω) + 2·(tr(Q)·ω − Q·ω) + ω × (Jr·ω + JPsi·η̇)`` with ``Q = Σ_i η̇_i T_i``
+  (``Σ m u × (ω × (ω × u)) = −ω × (P·ω)`` and ``Σ m u × (ω × v) = tr(Q)·ω − Q·ω``, ``v = Φη̇``)
+- ``h_η,i = ωᵀ·T_i·ω − |ω|²·tr(T_i) + 2·ω·Σ_j η̇_j X_ji``
+- gravity: ``f_R = m·g``, ``f_ω = S × (Aᵀg)``, ``f_η = C1ᵀ·Aᵀg``
+
+Packed layout
+-------------
+The invariants of one body are one contiguous float64 vector
+(:attr:`mbs.flexible.FlexibleBodyData.packed`), so that an engine concatenates several bodies
+with one pointer array. The fields, in this order (offsets from :func:`invariant_layout`; all
+sums over the nodes ``k``; C order):
+
+==========  ================  =====================================================  =========
+field       shape             meaning                                                unit
+==========  ================  =====================================================  =========
+mass        (1,)              ``m = Σ m_k``                                          kg
+c0          (3,)              ``Σ m_k s_k``                                          kg·m
+C1          (3, ne)           ``Σ m_k Φ_k``                                          kg·m/η
+Ct          (3, ne)           ``Σ m_k s̃_k Φ_k`` (columns ``Σ m s × Φ_i``)            kg·m²/η
+X           (ne, ne, 3)       ``X_ij = Σ m_k Φ_k,i × Φ_k,j`` (``Σ m Φ̃_i Φ_j``)       kg·m²/η²
+P0          (3, 3)            ``Σ m_k s_k s_kᵀ``                                     kg·m²
+P1          (ne, 3, 3)        ``P1_i = Σ m_k s_k Φ_k,iᵀ``                            kg·m²/η
+P2          (ne, ne, 3, 3)    ``P2_ij = Σ m_k Φ_k,i Φ_k,jᵀ``                         kg·m²/η²
+Jr          (3, 3)            ``Σ J_k`` (rotary inertias)                            kg·m²
+JPsi        (3, ne)           ``Σ J_k Ψ_k``                                          kg·m²/η
+Me          (ne, ne)          modal mass ``Σ m_k Φ_kᵀΦ_k + Ψ_kᵀ J_k Ψ_k``            kg·m²/η²
+Ke          (ne, ne)          modal stiffness                                        N·m/η²
+De          (ne, ne)          modal damping                                          N·m·s/η²
+Ka          (3, ne, ne)       stiffening per unit ``a0`` (``a0 = Aᵀ(R̈ − g)``)         Ke/(m/s²)
+Kalpha      (3, ne, ne)       stiffening per unit ``ω̇``                              Ke·s²
+Komega      (3, 3, ne, ne)    stiffening per unit ``ω_i·ω_j`` (symmetric in i, j)    Ke·s²
+==========  ================  =====================================================  =========
+
+(``η`` carries the unit its mode shapes give it: with mass-normalized modes ``Me = I`` and η is
+in √kg·m.)
+
+Kernels
+-------
+All are numba functions of arrays; ``inv`` is the packed vector, ``ne`` the number of modes,
+``A`` (3, 3) body → world, ``omega`` (3,) body axes. Outputs are preallocated by the caller;
+``flexible_*`` kernels overwrite theirs, ``add_*`` kernels add into a generalized force ``f`` of
+size ``6 + ne`` (rows ``[Ṙ; ω; η̇]``). The ones on the engine's hot path
+(:func:`flexible_body_terms`, :func:`add_gravity_force`, :func:`add_elastic_force`,
+:func:`add_stiffening_force`) allocate nothing (``mbs.base.jit.hot``): they take a scratch vector
+``work`` of at least :data:`WORK_SIZE` entries.
+
+- :func:`flexible_body_terms` — ``M_b`` and ``h_b`` in one pass;
+  :func:`flexible_mass_matrix`, :func:`flexible_quadratic_velocity` — one of them.
+- :func:`add_gravity_force` — ``Σ L_kᵀ m_k g``; :func:`add_elastic_force` — ``−K_e η − D_e η̇``.
+- :func:`stiffening_matrix` — ``K_g(a0, ω̇, ω)``; :func:`add_stiffening_force` — ``−K_g η``;
+  :func:`stiffening_coupling` — the acceleration part of ``K_g η`` as a matrix on ``[R̈; ω̇]``.
+- :func:`node_point` — position, velocity, ``L_k``, ``G_k``, ``L̇_k w``, elastic rotation
+  ``Ψ_k η`` and angular velocity ``ω_k`` of node ``k`` (for joints on a flexible parent and force
+  elements at nodes); :func:`add_node_force` — ``L_kᵀ F + G_kᵀ T``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from ..base.jit import hot
+
+__all__ = [
+    "INVARIANT_FIELDS",
+    "WORK_SIZE",
+    "Invariants",
+    "add_elastic_force",
+    "add_gravity_force",
+    "add_node_force",
+    "add_stiffening_force",
+    "flexible_body_terms",
+    "flexible_mass_matrix",
+    "flexible_quadratic_velocity",
+    "invariant_layout",
+    "node_point",
+    "stiffening_coupling",
+    "stiffening_matrix",
+    "unpack_invariants",
+]
+
+#: Names of the packed invariant fields, in storage order (see the module docstring).
+INVARIANT_FIELDS = ("mass", "c0", "C1", "Ct", "X", "P0", "P1", "P2", "Jr", "JPsi", "Me", "Ke",
+                    "De", "Ka", "Kalpha", "Komega")
+
+
+def _field_shapes(ne: int) -> tuple[tuple[int, ...], ...]:
+    return ((1,), (3,), (3, ne), (3, ne), (ne, ne, 3), (3, 3), (ne, 3, 3), (ne, ne, 3, 3),
+            (3, 3), (3, ne), (ne, ne), (ne, ne), (ne, ne), (3, ne, ne), (3, ne, ne),
+            (3, 3, ne, ne))
+
+
+#: Entries of the scratch vector ``work`` the hot-path kernels need.
+WORK_SIZE = 48
+
+
+@hot(inline="always")
+def _offsets(ne):
+    """Start offsets of the 16 packed fields and the total size (a 17-tuple)."""
+    n2 = ne * ne
+    o2 = 4
+    o3 = o2 + 3 * ne
+    o4 = o3 + 3 * ne
+    o5 = o4 + 3 * n2
+    o6 = o5 + 9
+    o7 = o6 + 9 * ne
+    o8 = o7 + 9 * n2
+    o9 = o8 + 9
+    o10 = o9 + 3 * ne
+    o11 = o10 + n2
+    o12 = o11 + n2
+    o13 = o12 + n2
+    o14 = o13 + 3 * n2
+    o15 = o14 + 3 * n2
+    return (0, 1, o2, o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15, o15 + 9 * n2)
+
+
+def invariant_layout(ne: int) -> dict[str, tuple[int, tuple[int, ...]]]:
+    """``{field: (offset, shape)}`` of the packed invariants of a body with ``ne`` modes, and
+    ``"size"``: ``(total size, ())``."""
+    off = _offsets(int(ne))
+    layout = {name: (int(off[i]), shape)
+              for i, (name, shape) in enumerate(zip(INVARIANT_FIELDS, _field_shapes(ne),
+                                                    strict=True))}
+    layout["size"] = (int(off[16]), ())
+    return layout
+
+
+class Invariants(NamedTuple):
+    """Views of the packed invariants, one per field (shapes and meaning: module docstring)."""
+
+    mass: NDArray
+    c0: NDArray
+    C1: NDArray
+    Ct: NDArray
+    X: NDArray
+    P0: NDArray
+    P1: NDArray
+    P2: NDArray
+    Jr: NDArray
+    JPsi: NDArray
+    Me: NDArray
+    Ke: NDArray
+    De: NDArray
+    Ka: NDArray
+    Kalpha: NDArray
+    Komega: NDArray
+
+
+def unpack_invariants(packed: NDArray, ne: int) -> Invariants:
+    """Named views (no copies) of a packed invariant vector for ``ne`` modes."""
+    layout = invariant_layout(ne)
+    if packed.shape != (layout["size"][0],):
+        raise ValueError(f"packed invariants for ne = {ne} must have shape "
+                         f"({layout['size'][0]},), got {packed.shape}")
+    return Invariants(*(packed[o:o + int(np.prod(s))].reshape(s)
+                        for o, s in (layout[n] for n in INVARIANT_FIELDS)))
+
+
+# --------------------------------------------------------------------------------------------
+# Numba kernels
+# --------------------------------------------------------------------------------------------
+@hot(inline="always")
+def _views(inv, ne):
+    o = _offsets(ne)
+    n2 = ne * ne
+    c0 = inv[o[1]:o[1] + 3]
+    C1 = inv[o[2]:o[2] + 3 * ne].reshape((3, ne))
+    Ct = inv[o[3]:o[3] + 3 * ne].reshape((3, ne))
+    X = inv[o[4]:o[4] + 3 * n2].reshape((ne, ne, 3))
+    P0 = inv[o[5]:o[5] + 9].reshape((3, 3))
+    P1 = inv[o[6]:o[6] + 9 * ne].reshape((ne, 3, 3))
+    P2 = inv[o[7]:o[7] + 9 * n2].reshape((ne, ne, 3, 3))
+    Jr = inv[o[8]:o[8] + 9].reshape((3, 3))
+    JPsi = inv[o[9]:o[9] + 3 * ne].reshape((3, ne))
+    Me = inv[o[10]:o[10] + n2].reshape((ne, ne))
+    return inv[0], c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me
+
+
+@hot(inline="always")
+def _cross_into(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@hot()
+def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=True,
+                        want_h=True):
+    """``M_b(η)`` into ``Mb`` ((6+ne)²) and ``h_b(w, η)`` into ``hb`` (6+ne) from the packed
+    invariants (FLEXIBLE_BODY.md, closed forms in the module docstring); ``O(ne²)`` per call.
+
+    Rows and columns ``[Ṙ (world); ω (body axes); η̇]``. ``want_mass`` / ``want_h`` skip the
+    writing of either output (the skipped one is left untouched). ``work``: scratch of
+    :data:`WORK_SIZE` entries.
+    """
+    mass, c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me = _views(inv, ne)
+    # S = c0 + C1·η;  T_i = P1_iᵀ + Σ_j η_j P2_ij;  P = P0 + Σ_i η_i (P1_i + T_i);  Q = Σ η̇_i T_i
+    S = work[0:3]
+    P = work[3:12].reshape((3, 3))
+    Q = work[12:21].reshape((3, 3))
+    Ti = work[21:30].reshape((3, 3))
+    v = work[30:33]  # C1·η̇
+    t1 = work[33:36]
+    t2 = work[36:39]
+    y = work[39:42]
+    for a in range(3):
+        acc = c0[a]
+        for i in range(ne):
+            acc += C1[a, i] * eta[i]
+        S[a] = acc
+    for a in range(3):
+        for b in range(3):
+            P[a, b] = P0[a, b]
+            Q[a, b] = 0.0
+    om2 = omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2]
+    for i in range(ne):
+        for a in range(3):
+            for b in range(3):
+                acc = P1[i, b, a]
+                for j in range(ne):
+                    acc += eta[j] * P2[i, j, a, b]
+                Ti[a, b] = acc
+        for a in range(3):
+            for b in range(3):
+                P[a, b] += eta[i] * (P1[i, a, b] + Ti[a, b])
+                Q[a, b] += etad[i] * Ti[a, b]
+        if want_h:
+            # h_η,i = ωᵀ T_i ω − |ω|² tr T_i + 2 ω·Σ_j η̇_j X_ji
+            acc = -om2 * (Ti[0, 0] + Ti[1, 1] + Ti[2, 2])
+            for a in range(3):
+                for b in range(3):
+                    acc += omega[a] * Ti[a, b] * omega[b]
+            for j in range(ne):
+                acc += 2.0 * etad[j] * (omega[0] * X[j, i, 0] + omega[1] * X[j, i, 1]
+                                        + omega[2] * X[j, i, 2])
+            hb[6 + i] = acc
+    for a in range(3):  # P is symmetric: make it exactly so (Mb symmetric to the last bit)
+        for b in range(a + 1, 3):
+            pab = 0.5 * (P[a, b] + P[b, a])
+            P[a, b] = pab
+            P[b, a] = pab
+    if want_mass:
+        n = 6 + ne
+        trP = P[0, 0] + P[1, 1] + P[2, 2]
+        for r in range(n):
+            for c in range(n):
+                Mb[r, c] = 0.0
+        for a in range(3):
+            Mb[a, a] = mass
+            # −A·S̃: (A S̃)[a, b] = Σ_c A[a, c] S̃[c, b]
+            as0 = A[a, 1] * S[2] - A[a, 2] * S[1]      # column 0 of S̃ is (0, S2, −S1)
+            as1 = -A[a, 0] * S[2] + A[a, 2] * S[0]     # column 1: (−S2, 0, S0)
+            as2 = A[a, 0] * S[1] - A[a, 1] * S[0]      # column 2: (S1, −S0, 0)
+            Mb[a, 3] = -as0
+            Mb[a, 4] = -as1
+            Mb[a, 5] = -as2
+            Mb[3, a] = -as0
+            Mb[4, a] = -as1
+            Mb[5, a] = -as2
+            for b in range(3):
+                Mb[3 + a, 3 + b] = (trP if a == b else 0.0) - P[a, b] + Jr[a, b]
+            for j in range(ne):
+                acc = 0.0
+                for c in range(3):
+                    acc += A[a, c] * C1[c, j]
+                Mb[a, 6 + j] = acc
+                Mb[6 + j, a] = acc
+                acc = Ct[a, j] + JPsi[a, j]
+                for i in range(ne):
+                    acc += eta[i] * X[i, j, a]
+                Mb[3 + a, 6 + j] = acc
+                Mb[6 + j, 3 + a] = acc
+        for i in range(ne):
+            for j in range(ne):
+                Mb[6 + i, 6 + j] = Me[i, j]
+    if want_h:
+        for a in range(3):
+            acc = 0.0
+            for i in range(ne):
+                acc += C1[a, i] * etad[i]
+            v[a] = acc
+        _cross_into(omega, S, t1)
+        _cross_into(omega, t1, t2)            # ω × (ω × S)
+        _cross_into(omega, v, t1)             # ω × (C1 η̇)
+        for a in range(3):
+            t2[a] += 2.0 * t1[a]
+        for a in range(3):
+            hb[a] = A[a, 0] * t2[0] + A[a, 1] * t2[1] + A[a, 2] * t2[2]
+        # h_ω = −ω × (Pω) + 2 (tr Q ω − Q ω) + ω × (Jr ω + JPsi η̇)
+        for a in range(3):
+            acc = 0.0
+            for b in range(3):
+                acc += (Jr[a, b] - P[a, b]) * omega[b]
+            for i in range(ne):
+                acc += JPsi[a, i] * etad[i]
+            y[a] = acc
+        _cross_into(omega, y, t1)
+        trQ = Q[0, 0] + Q[1, 1] + Q[2, 2]
+        for a in range(3):
+            qw = Q[a, 0] * omega[0] + Q[a, 1] * omega[1] + Q[a, 2] * omega[2]
+            hb[3 + a] = t1[a] + 2.0 * (trQ * omega[a] - qw)
+
+
+@njit(cache=True)
+def flexible_mass_matrix(inv, ne, A, eta, Mb):
+    """``M_b(η) = Σ m_k L_kᵀL_k + G_kᵀJ_kG_k`` into ``Mb`` ((6+ne) × (6+ne)), FLEXIBLE_BODY.md."""
+    zero = np.zeros(3)
+    flexible_body_terms(inv, ne, A, zero, eta, np.zeros(ne), Mb, np.empty(6 + ne),
+                        np.empty(WORK_SIZE), True, False)
+
+
+@njit(cache=True)
+def flexible_quadratic_velocity(inv, ne, A, omega, eta, etad, hb):
+    """``h_b = Σ m_k L_kᵀ(L̇_k w) + [0; Σ ω × (J_k ω_k); 0]`` into ``hb`` (6+ne),
+    FLEXIBLE_BODY.md."""
+    flexible_body_terms(inv, ne, A, omega, eta, etad, np.empty((0, 0)), hb, np.empty(WORK_SIZE),
+                        False, True)
+
+
+@hot()
+def add_gravity_force(inv, ne, A, eta, g, f, work):
+    """Add gravity's generalized force ``Σ_k L_kᵀ m_k g`` (world ``g`` [m/s²]) into ``f``:
+    ``[m g; S(η) × (Aᵀg); C1ᵀ Aᵀg]`` with ``S(η) = c0 + C1 η`` (``work``: scratch)."""
+    mass, c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me = _views(inv, ne)
+    gb = work[0:3]
+    S = work[3:6]
+    t = work[6:9]
+    for a in range(3):
+        gb[a] = A[0, a] * g[0] + A[1, a] * g[1] + A[2, a] * g[2]
+        acc = c0[a]
+        for i in range(ne):
+            acc += C1[a, i] * eta[i]
+        S[a] = acc
+    _cross_into(S, gb, t)
+    for a in range(3):
+        f[a] += mass * g[a]
+        f[3 + a] += t[a]
+    for i in range(ne):
+        f[6 + i] += C1[0, i] * gb[0] + C1[1, i] * gb[1] + C1[2, i] * gb[2]
+
+
+@hot()
+def add_elastic_force(inv, ne, eta, etad, f):
+    """Add the elastic and damping force ``−K_e η − D_e η̇`` into the modal rows ``f[6:]``."""
+    o = _offsets(ne)
+    K = inv[o[11]:o[11] + ne * ne].reshape((ne, ne))
+    D = inv[o[12]:o[12] + ne * ne].reshape((ne, ne))
+    for i in range(ne):
+        acc = 0.0
+        for j in range(ne):
+            acc += K[i, j] * eta[j] + D[i, j] * etad[j]
+        f[6 + i] -= acc
+
+
+@hot(inline="always")
+def _stiffening_views(inv, ne):
+    o = _offsets(ne)
+    n2 = ne * ne
+    Ka = inv[o[13]:o[13] + 3 * n2].reshape((3, ne, ne))
+    Kal = inv[o[14]:o[14] + 3 * n2].reshape((3, ne, ne))
+    Kom = inv[o[15]:o[15] + 9 * n2].reshape((3, 3, ne, ne))
+    return Ka, Kal, Kom
+
+
+@njit(cache=True)
+def stiffening_matrix(inv, ne, a0, alpha, omega, Kg):
+    """``K_g = Σ_i a0_i Ka[i] + Σ_i ω̇_i Kalpha[i] + Σ_ij ω_i ω_j Komega[i, j]`` into ``Kg``
+    (ne × ne), with ``a0 = Aᵀ(R̈ − g)``, ``alpha = ω̇``, ``omega = ω`` (body axes);
+    FLEXIBLE_BODY.md, "Geometric stiffening"."""
+    Ka, Kal, Kom = _stiffening_views(inv, ne)
+    for p in range(ne):
+        for q in range(ne):
+            acc = 0.0
+            for i in range(3):
+                acc += a0[i] * Ka[i, p, q] + alpha[i] * Kal[i, p, q]
+                for j in range(3):
+                    acc += omega[i] * omega[j] * Kom[i, j, p, q]
+            Kg[p, q] = acc
+
+
+@hot()
+def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
+    """Add the geometric-stiffening force ``−K_g(a0, ω̇, ω)·η`` into the modal rows ``f[6:]``
+    (arguments as :func:`stiffening_matrix`; ``work``: scratch)."""
+    Ka, Kal, Kom = _stiffening_views(inv, ne)
+    c = work[0:9]
+    for i in range(3):
+        for j in range(3):
+            c[3 * i + j] = omega[i] * omega[j]
+    for p in range(ne):
+        acc = 0.0
+        for q in range(ne):
+            k = 0.0
+            for i in range(3):
+                k += a0[i] * Ka[i, p, q] + alpha[i] * Kal[i, p, q]
+                for j in range(3):
+                    k += c[3 * i + j] * Kom[i, j, p, q]
+            acc += k * eta[q]
+        f[6 + p] -= acc
+
+
+@njit(cache=True)
+def stiffening_coupling(inv, ne, A, eta, Cg):
+    """The acceleration part of ``K_g·η`` as a matrix ``Cg`` (ne × 6) on ``[R̈ (world); ω̇]``:
+    ``K_g(Aᵀ(R̈ − g), ω̇, ω)·η = K_g(−Aᵀg, 0, ω)·η + Cg·[R̈; ω̇]``, i.e.
+    ``Cg[:, c] = Σ_i A[c, i]·Ka[i]·η`` and ``Cg[:, 3+i] = Kalpha[i]·η``."""
+    Ka, Kal, Kom = _stiffening_views(inv, ne)
+    kae = np.empty(3)
+    for p in range(ne):
+        for i in range(3):
+            acc_a = 0.0
+            acc_al = 0.0
+            for q in range(ne):
+                acc_a += Ka[i, p, q] * eta[q]
+                acc_al += Kal[i, p, q] * eta[q]
+            kae[i] = acc_a
+            Cg[p, 3 + i] = acc_al
+        for c in range(3):
+            Cg[p, c] = A[c, 0] * kae[0] + A[c, 1] * kae[1] + A[c, 2] * kae[2]
+
+
+@njit(cache=True)
+def node_point(positions, phi, psi, k, R, A, Rdot, omega, eta, etad, pos, vel, L, G, acc_vp,
+               theta, omega_k):
+    """Kinematics of node ``k`` of a flexible body (FLEXIBLE_BODY.md, "Kinematics of a node").
+
+    Inputs: the nodal arrays ``positions`` (N, 3), ``phi``, ``psi`` (N, 3, ne); the body state
+    ``R``, ``A``, ``Rdot`` (world), ``omega`` (body axes), ``eta``, ``etad``. Writes
+    ``pos = R + A·u_k``, ``vel = L_k·w``, ``L = L_k = [I, −A·ũ_k, A·Φ_k]`` (3 × (6+ne)),
+    ``G = G_k = [0, I, Ψ_k]``, ``acc_vp = L̇_k·w = A·(ω × (ω × u_k) + 2·ω × (Φ_k·η̇))``,
+    ``theta = Ψ_k·η`` (the node frame is ``A·(I + θ̃)`` to first order) and
+    ``omega_k = ω + Ψ_k·η̇`` (body axes; ``Ġ_k = 0``). Cost independent of N.
+
+    Returns False (writing nothing) when ``k`` is not in ``0..N−1``.
+    """
+    n = positions.shape[0]
+    ne = eta.size
+    if k < 0 or k >= n:
+        return False
+    u = np.empty(3)
+    fe = np.empty(3)   # Φ_k η̇
+    for a in range(3):
+        ua = positions[k, a]
+        va = 0.0
+        th = 0.0
+        wa = omega[a]
+        for i in range(ne):
+            ua += phi[k, a, i] * eta[i]
+            va += phi[k, a, i] * etad[i]
+            th += psi[k, a, i] * eta[i]
+            wa += psi[k, a, i] * etad[i]
+        u[a] = ua
+        fe[a] = va
+        theta[a] = th
+        omega_k[a] = wa
+    t1 = np.empty(3)
+    t2 = np.empty(3)
+    _cross_into(omega, u, t1)       # ω × u
+    for a in range(3):
+        t2[a] = t1[a] + fe[a]       # body-axes velocity relative to R
+    for a in range(3):
+        pos[a] = R[a] + A[a, 0] * u[0] + A[a, 1] * u[1] + A[a, 2] * u[2]
+        vel[a] = Rdot[a] + A[a, 0] * t2[0] + A[a, 1] * t2[1] + A[a, 2] * t2[2]
+    _cross_into(omega, t1, t2)      # ω × (ω × u)
+    _cross_into(omega, fe, t1)      # ω × Φη̇
+    for a in range(3):
+        t2[a] += 2.0 * t1[a]
+    for a in range(3):
+        acc_vp[a] = A[a, 0] * t2[0] + A[a, 1] * t2[1] + A[a, 2] * t2[2]
+    for r in range(3):
+        for c in range(6 + ne):
+            L[r, c] = 0.0
+            G[r, c] = 0.0
+        L[r, r] = 1.0
+        G[r, 3 + r] = 1.0
+        # −A ũ: (A ũ)[r, b] = Σ_c A[r, c] ũ[c, b]
+        L[r, 3] = -(A[r, 1] * u[2] - A[r, 2] * u[1])
+        L[r, 4] = -(-A[r, 0] * u[2] + A[r, 2] * u[0])
+        L[r, 5] = -(A[r, 0] * u[1] - A[r, 1] * u[0])
+        for i in range(ne):
+            L[r, 6 + i] = A[r, 0] * phi[k, 0, i] + A[r, 1] * phi[k, 1, i] + A[r, 2] * phi[k, 2, i]
+            G[r, 6 + i] = psi[k, r, i]
+    return True
+
+
+@njit(cache=True)
+def add_node_force(positions, phi, psi, k, A, eta, F, T, f):
+    """Add ``L_kᵀ·F + G_kᵀ·T`` into ``f`` (6+ne) for a force ``F`` (world) and torque ``T``
+    (body axes) at node ``k``: ``[F; u_k × (AᵀF) + T; Φ_kᵀAᵀF + Ψ_kᵀT]``.
+
+    Returns False (adding nothing) when ``k`` is not in ``0..N−1``.
+    """
+    n = positions.shape[0]
+    ne = eta.size
+    if k < 0 or k >= n:
+        return False
+    u = np.empty(3)
+    Fb = np.empty(3)
+    for a in range(3):
+        ua = positions[k, a]
+        for i in range(ne):
+            ua += phi[k, a, i] * eta[i]
+        u[a] = ua
+        Fb[a] = A[0, a] * F[0] + A[1, a] * F[1] + A[2, a] * F[2]
+    t = np.empty(3)
+    _cross_into(u, Fb, t)
+    for a in range(3):
+        f[a] += F[a]
+        f[3 + a] += t[a] + T[a]
+    for i in range(ne):
+        acc = 0.0
+        for a in range(3):
+            acc += phi[k, a, i] * Fb[a] + psi[k, a, i] * T[a]
+        f[6 + i] += acc
+    return True
