@@ -20,9 +20,9 @@ import tempfile
 import time
 
 import numpy as np
-from mbs.models import wind_turbine as wt
 
 import mbs
+from mbs.models import wind_turbine as wt
 
 from .common import best_of, machine, table
 
@@ -35,7 +35,7 @@ TOP_TOL = 1e-3  # of the peak tower-top displacement
 
 
 def tower_top(cm, r) -> np.ndarray:
-    tower = cm.builder.bodies["tower"].flex
+    tower = cm.flexible["tower"]
     top = (wt.R_TOWER @ tower.phi[-1])[0]
     return np.column_stack([r.coord(f"tower.{m}") for m in tower.mode_names]) @ top
 

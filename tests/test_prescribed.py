@@ -5,12 +5,12 @@ from __future__ import annotations
 import numba
 import numpy as np
 import pytest
-from mbs.models import rotor_column as rc
 
 import mbs
 from mbs.core.entry import evaluate
 from mbs.core.prescribed import HarmonicPulse, Polynomial, Table
 from mbs.excitation.ground import add_ground_motion
+from mbs.models import rotor_column as rc
 
 
 def test_free_motion_prescribed_back_gives_the_applied_force():
@@ -193,3 +193,43 @@ def test_user_motion_and_accelerogram_routes_agree_with_the_analytic_law():
     acc = runs["accelerogram"]
     assert np.abs(acc.coord("q1") - ref.coord("q1")).max() < 1e-4 * np.abs(ref.coord("q1")).max()
     assert abs(acc.coord("ground.x")[-1] - ref.coord("ground.x")[-1]) < 1e-5
+
+
+def test_ground_motion_leaves_the_builder_unchanged():
+    """add_ground_motion records the base on the builder; compiling inserts it. The builder's
+    bodies and points keep their parents (the world), no ground body appears among them, the
+    compiled model hangs them from the last base frame, and compiling twice gives the same."""
+    m = mbs.Model("two roots")
+    m.add_body("a", mass=2.0, inertia=(1.0, 1.0, 1.0), joint=mbs.Prismatic(names=("u",)))
+    m.add_body("b", mass=1.0, inertia=(1.0, 1.0, 1.0), parent="a", at=(1.0, 0.0, 0.0),
+               joint=mbs.Revolute(axis=(0, 1, 0), names=("th",)))
+    m.add_body("c", mass=3.0, inertia=(1.0, 1.0, 1.0), at=(0.0, 2.0, 0.0),
+               joint=mbs.Prismatic(axis=(0, 0, 1), names=("w",)))
+    m.add_point("anchor", "world", (0.0, 0.0, 1.0))
+    m.add_point("tip", "b", (0.5, 0.0, 0.0))
+    m.add_spring_damper("tie", "anchor", "tip", stiffness=50.0)
+    before = {n: (b.parent, b.at.copy()) for n, b in m.bodies.items()}
+    names = add_ground_motion(m, x=HarmonicPulse(1.0, 3.0), ry=Polynomial([0.0, 0.0, 0.1]))
+    assert names == ["ground.x", "ground.ry"]
+    cm = m.compile()
+    assert {n: b.parent for n, b in m.bodies.items()} == {"a": "world", "b": "a", "c": "world"}
+    assert all(np.array_equal(m.bodies[n].at, at) for n, (_, at) in before.items())
+    assert {n: p.body for n, p in m.points.items()} == {"anchor": "world", "tip": "b"}
+    assert list(m.bodies) == ["a", "b", "c"]
+    assert cm.body_names == ["ground_x", "ground_ry", "a", "b", "c"]
+    assert cm.q_names == ["ground.x", "ground.ry", "u", "th", "w"]
+    assert cm.prescribed_names == ["ground.x", "ground.ry"]
+    parent = {n: cm.body_names[i] if i >= 0 else "world"
+              for n, i in zip(cm.body_names, cm.arrays.parent)}
+    assert parent == {"ground_x": "world", "ground_ry": "ground_x", "a": "ground_ry",
+                      "b": "a", "c": "ground_ry"}
+    assert cm.arrays.pt_body[cm.point_names.index("anchor")] == cm.body_index("ground_ry")
+    again = m.compile()
+    assert again.body_names == cm.body_names and again.q_names == cm.q_names
+    for x, y in zip(cm.arrays, again.arrays):
+        np.testing.assert_array_equal(x, y)
+    # the base frames' names stay reserved, and the base can be set once
+    with pytest.raises(mbs.ModelError, match="duplicate name: body 'ground_x'"):
+        m.add_body("ground_x", mass=1.0)
+    with pytest.raises(mbs.ModelError, match="add_ground_motion can be applied once"):
+        add_ground_motion(m, y=HarmonicPulse(1.0, 3.0))

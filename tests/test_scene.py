@@ -28,14 +28,16 @@ import numpy as np
 import pytest
 import umsgpack
 from conftest import reap, stop_live_server
-from mbs.models import rotor_column
 from scipy.special import ellipk
 
 import mbs
 from mbs.app.cli import UsageError
 from mbs.app.view import view_command
+from mbs.base.codes import PRISMATIC
 from mbs.core.kernels import kinematics
+from mbs.models import rotor_column
 from mbs.viz import geometry as g
+from mbs.viz import objects as vo
 from mbs.viz import scene
 from mbs.viz.viewer import keyframe_indices
 
@@ -99,15 +101,16 @@ def shapes_model() -> mbs.Model:
 
 
 def test_generated_shapes_have_the_bodies_mass_properties() -> None:
-    cm = shapes_model().compile()
+    model = shapes_model()
+    cm = model.compile()
     objs = {o.name: o for o in scene.scene_objects(cm)}
     assert "body/frame/shape" not in objs  # massless frames get nothing
     for name in ("brick", "wheel", "rod", "bead", "base"):
         assert f"body/{name}/shape" in objs
-    bodies = cm.builder.bodies
+    bodies = model.bodies
     # Box: the uniform solid of the generated mesh has the body's mass centre and inertia.
     brick = objs["body/brick/shape"]
-    assert brick.opacity == pytest.approx(scene.GENERATED_OPACITY)
+    assert brick.opacity == pytest.approx(vo.GENERATED_OPACITY)
     mass, com, J = g.mass_properties(brick.mesh, 5.0 / brick.mesh.volume)
     np.testing.assert_allclose(com, bodies["brick"].com, atol=1e-12)
     np.testing.assert_allclose(J, bodies["brick"].inertia, atol=1e-12)
@@ -116,7 +119,7 @@ def test_generated_shapes_have_the_bodies_mass_properties() -> None:
     ext = wheel.extents
     r = math.sqrt(2 * 0.04 / 2.0)
     np.testing.assert_allclose(ext[1:], 2 * r, rtol=1e-9)
-    assert ext[0] == pytest.approx(scene._MIN_DISC_THICKNESS * r)
+    assert ext[0] == pytest.approx(vo._MIN_DISC_THICKNESS * r)
     # Its index mark: some faces darker than the body colour.
     colors = np.unique(wheel.visual.face_colors[:, :3], axis=0)
     assert len(colors) == 2
@@ -124,7 +127,7 @@ def test_generated_shapes_have_the_bodies_mass_properties() -> None:
     rod = objs["body/rod/shape"].mesh
     h = math.sqrt(12 * 0.25 / 3.0)
     assert rod.extents[2] == pytest.approx(h, rel=1e-9)
-    assert rod.extents[0] == pytest.approx(scene._MIN_ASPECT * h, rel=1e-3)
+    assert rod.extents[0] == pytest.approx(vo._MIN_ASPECT * h, rel=1e-3)
     np.testing.assert_allclose(rod.bounds.mean(axis=0), [0, 0, -0.5], atol=1e-12)
     # Point mass: a sphere of radius 5 % of the model size.
     bead = objs["body/bead/shape"].mesh
@@ -209,7 +212,9 @@ def test_poses_follow_the_closed_form_kinematics(pendulum_run) -> None:
     frames = np.round(np.linspace(0, r.t.size - 1, 25)).astype(int)
     np.testing.assert_allclose(anim.times, r.t[frames])
     n_coils = scene.SPRING_COILS
-    assert len(anim.poses) == 3 + 1 + n_coils  # bodies, the bob marker, coils (anchor static)
+    # the three bodies' shapes, the bob marker and the coils move; the anchor marker is static
+    assert set(anim.poses) == {"body/cart/shape", "body/upper/shape", "body/lower/shape",
+                               "point/bob", *(f"spring/tie/coil{c:02d}" for c in range(n_coils))}
     for f, k in enumerate(frames):
         exact = pendulum_poses(*r.q[k])
         for body in ("cart", "upper", "lower"):
@@ -320,7 +325,10 @@ def test_export_of_a_20_s_run_at_200_hz_is_fast(tmp_path) -> None:
     assert min(walls) < 2.0, f"export took {walls} s"
     page = path.read_text()
     (cmd,) = [c for c in embedded_commands(page) if c["type"] == "set_animation"]
-    assert len(cmd["animations"]) == 4 + scene.SPRING_COILS  # 2 bodies, 2 points, the coils
+    # the generated shapes of the two bodies with mass, the 2 shaft points, the coils
+    assert [a["path"].removeprefix("/meshcat/bodies/") for a in cmd["animations"]] == [
+        "body/stator/shape", "body/rotor/shape", "point/shaft_stator", "point/shaft_rotor",
+        *(f"spring/shaft/coil{k:02d}" for k in range(scene.SPRING_COILS))]
     keys = keyframe_indices(r.t, speed=1.0, max_fps=30.0)
     track = cmd["animations"][0]["clip"]["tracks"][0]
     assert len(track["keys"]) == keys.indices.size == 572  # every 7th of 4001 samples
@@ -538,11 +546,38 @@ def test_view_html_writes_the_page(run_dir, tmp_path) -> None:
     page = out.read_text()
     assert "<title>rotor_column — runup — displacements ×20</title>" in page
     (cmd,) = [c for c in embedded_commands(page) if c["type"] == "set_animation"]
-    # rotor_column's own visuals: stator block and column stub, rotor disc and hub; 2 points
-    assert len(cmd["animations"]) == 4 + 2 + scene.SPRING_COILS
+    tracks = {a["path"].removeprefix("/meshcat/bodies/"): a["clip"]["tracks"]
+              for a in cmd["animations"]}
+    # rotor_column's own visuals: stator block and column stub, the rotor's generated disc and
+    # its hub (the massless frames rotor_x, rotor_y have none); the 2 shaft points; the coils
+    assert list(tracks) == [
+        "body/stator/visual0", "body/stator/visual1", "body/rotor/shape0", "body/rotor/visual1",
+        "point/shaft_stator", "point/shaft_rotor",
+        *(f"spring/shaft/coil{k:02d}" for k in range(scene.SPRING_COILS))]
     r = mbs.Result.load(run_dir / "result.npz")
-    n_keys = keyframe_indices(r.t, speed=0.5, max_fps=30.0).indices.size
-    assert len(cmd["animations"][0]["clip"]["tracks"][0]["keys"]) == n_keys
+    keys = keyframe_indices(r.t, speed=0.5, max_fps=30.0).indices
+    assert len(tracks["body/stator/visual0"][0]["keys"]) == keys.size
+    # Positions: the engine's kinematics at the keyframes, translations magnified 20 times.
+    cm = rotor_column.build().compile()
+    a = cm.arrays
+    factors = np.ones(a.nq)
+    factors[[a.qadr[b] for b in range(a.nb) if a.jtype[b] == PRISMATIC]] = 20.0
+    ws = cm.new_workspace()
+    expected = {name: [] for name in tracks if not name.startswith("spring/")}
+    for k in keys:
+        kinematics(a, ws, cm.q0 + factors * (r.q[k] - cm.q0), r.qd[k])
+        for name in expected:
+            kind, owner = name.split("/")[:2]
+            if kind == "body":
+                expected[name].append(ws.r[cm.body_index(owner)].copy())
+            else:
+                p = cm.point_names.index(owner)
+                b = a.pt_body[p]
+                expected[name].append(ws.r[b] + ws.A[b] @ a.pt_pos[p])
+    for name, want in expected.items():
+        (position,) = [t for t in tracks[name] if t["name"] == ".position"]
+        got = np.array([key["value"] for key in position["keys"]])
+        np.testing.assert_allclose(got, np.array(want), atol=1e-6, err_msg=name)
 
 
 def test_view_serves_live_and_stops_on_ctrl_c(run_dir) -> None:

@@ -1,6 +1,6 @@
-"""Tests of mbs.seismic against closed forms: the paper's cosine law, AT2/text parsing of files
-written here, baseline correction of known drifts, Arias intensity and durations of constant and
-harmonic records, and the numba kernel against its numpy reference."""
+"""Tests of mbs.excitation.accelerogram against closed forms: the paper's cosine law, AT2/text
+parsing of files written here, baseline correction of known drifts, Arias intensity and
+durations of constant and harmonic records, and the numba kernel against its numpy reference."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The wind power generator (models/wind_turbine.py): rotor mass budget, reduction to the
+"""The wind power generator (models/wind_turbine/): rotor mass budget, reduction to the
 analytical Fig. 1c system (rotor_column), standstill frequencies against the component finite
 elements, momentum balance under the earthquake, scenarios, the CLI and parameter errors."""
 
@@ -9,11 +9,12 @@ import json
 import numpy as np
 import pytest
 import scipy.linalg
-from mbs.models import rotor_column as rc
-from mbs.models import wind_turbine as wt
 
 import mbs
 from mbs.core.entry import evaluate
+from mbs.core.kernels import kinematics
+from mbs.models import rotor_column as rc
+from mbs.models import wind_turbine as wt
 
 #: The reduced turbine: rigid blades, one tower mode (side–side, X), the rotor on its shaft.
 REDUCED = {"rigid_blades": 1, "tower_modes": 1, "tower_fore_aft": 0}
@@ -29,7 +30,7 @@ def test_rotor_keeps_the_papers_mass_and_polar_inertia(params):
     i = cm.v_index("rotor_angle")
     assert ws.M[i, i] == pytest.approx(100.0, rel=1e-12)
     rotor = [b for b in cm.body_names if b == "hub" or b.startswith("blade")]
-    total = sum(cm.builder.bodies[b].mass for b in rotor)
+    total = sum(cm.arrays.mass[cm.body_index(b)] for b in rotor)
     assert total == pytest.approx(1600.0, rel=1e-12)
     assert len(rotor) == 1 + params.get("blades", 3)
 
@@ -96,7 +97,7 @@ def test_reduced_turbine_runs_up_like_rotor_column():
     rt = mbs.simulate(cm, 20.0, **opts)
     rr = mbs.simulate(wt.reduced_model(REDUCED), 20.0, **opts)
     assert rt.success and rr.success
-    tower = cm.builder.bodies["tower"].flex
+    tower = cm.flexible["tower"]
     psi = (wt.R_TOWER @ tower.psi[-1])[1, 0]
     phi = (wt.R_TOWER @ tower.phi[-1])[0, 0]
     om_abs = rt.coord("rotor_angle", 1) + psi * rt.coord("tower.bend_y1", 1)
@@ -172,7 +173,7 @@ def test_earthquake_momentum_balance_with_the_rotor_locked_and_no_damping():
         for b, name in enumerate(cm.body_names):
             acc = ws.J[b] @ r.qdd[k] + ws.gam[b]
             A, om, al = ws.A[b], ws.w[b, 3:6], acc[3:6]
-            flex = cm.builder.bodies[name].flex
+            flex = cm.flexible.get(name)
             if flex is None:
                 if a.mass[b] == 0.0:
                     continue
@@ -292,9 +293,54 @@ def test_bad_parameters_fail_before_any_simulation(params, match):
         wt.build(**params)
 
 
+def tube_mass(p: dict) -> float:
+    """ρ·π·(D0² − D1²)/4·L [kg]: the steel tube alone."""
+    return p["rho"] * np.pi * (p["D0"] ** 2 - p["D1"] ** 2) / 4.0 * p["L"]
+
+
 def test_blades_zero_is_a_rigid_disc():
-    cm = wt.compiled({"blades": 0})
-    assert "hub" in cm.body_names and not any(b.startswith("blade") for b in cm.body_names)
+    """blades=0: the hub alone carries the rotor's m2 and J_C, a thin disc about the shaft
+    (world Y, the hub's axis at rotor angle 0), and the structure weighs the tube, m* and m2."""
+    p = wt.check_params({"blades": 0})
+    cm = wt.compiled(p)
+    assert not any(b.startswith("blade") for b in cm.body_names)
+    a = cm.arrays
+    ih = cm.body_index("hub")
+    assert a.mass[ih] == p["m2"]
+    np.testing.assert_array_equal(a.com[ih], 0.0)
+    np.testing.assert_allclose(a.inertia_o[ih], np.diag([p["J_C"] / 2, p["J_C"], p["J_C"] / 2]),
+                               rtol=0.0, atol=1e-12)
+    assert a.mass.sum() == pytest.approx(tube_mass(p) + p["m_gondola"] + p["m2"], rel=1e-12)
+
+
+def test_geometry_at_rest_from_the_compiled_kinematics():
+    """At q0, by the engine's kinematics: the tower's top node and the gondola stand at height L
+    above the base; the rotor centre is ``overhang`` ahead of them along +Y; the blade roots lie
+    at ``hub_radius`` from it at azimuths 0°, 120°, 240° in the rotor plane (ψ = 0 up, towards
+    +X), each blade's x axis radial and its z axis (flapwise) along the shaft; the whole model
+    weighs the tube, the gondola m* and the rotor m2."""
+    p = wt.check_params({})
+    cm = wt.compiled(p)
+    ws = cm.new_workspace()
+    kinematics(cm.arrays, ws, cm.q0, cm.v0)
+    base = ws.r[cm.body_index("ground_ry")].copy()
+    it = cm.body_index("tower")
+    top = ws.r[it] + ws.A[it] @ cm.flexible["tower"].positions[-1]
+    np.testing.assert_allclose(top - base, [0.0, 0.0, p["L"]], atol=1e-12)
+    np.testing.assert_allclose(ws.r[cm.body_index("gondola")] - base, [0.0, 0.0, p["L"]],
+                               atol=1e-12)
+    hub = ws.r[cm.body_index("hub")]
+    np.testing.assert_allclose(hub - base, [0.0, p["overhang"], p["L"]], atol=1e-12)
+    assert p["blades"] == 3
+    for k in range(3):
+        ib = cm.body_index(f"blade{k + 1}")
+        psi = 2.0 * np.pi * k / 3.0
+        radial = np.array([np.sin(psi), 0.0, np.cos(psi)])
+        np.testing.assert_allclose(ws.r[ib] - hub, p["hub_radius"] * radial, atol=1e-12)
+        np.testing.assert_allclose(ws.A[ib][:, 0], radial, atol=1e-12)
+        np.testing.assert_allclose(ws.A[ib][:, 2], [0.0, 1.0, 0.0], atol=1e-12)
+    total = cm.arrays.mass.sum()
+    assert total == pytest.approx(tube_mass(p) + p["m_gondola"] + p["m2"], rel=1e-12)
 
 
 def test_accelerogram_errors_are_clear(tmp_path):

@@ -32,7 +32,7 @@ def mechanical_energy(cm, q, v, ws=None) -> dict:
         vo = ws.w[b, 0:3]
         A = ws.A[b]
         if a.body_ne[b]:
-            fb = cm.builder.bodies[cm.body_names[b]].flex
+            fb = cm.flexible[cm.body_names[b]]
             ne, eq, ev = a.body_ne[b], a.body_eq[b], a.body_ev[b]
             eta, etad = ws.q[eq:eq + ne], ws.v[ev:ev + ne]
             wf = np.concatenate([vo, om, etad])
@@ -76,7 +76,7 @@ def momentum(cm, q, v, ws=None) -> tuple[np.ndarray, np.ndarray]:
         c = a.com[b]
         om = ws.w[b, 3:6]
         if a.body_ne[b]:
-            fb = cm.builder.bodies[cm.body_names[b]].flex
+            fb = cm.flexible[cm.body_names[b]]
             ne, eq, ev = a.body_ne[b], a.body_eq[b], a.body_ev[b]
             eta, etad = ws.q[eq:eq + ne], ws.v[ev:ev + ne]
             for k in range(fb.n_nodes):

@@ -4,7 +4,7 @@
 fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
 
 - ``parent`` (nb,) parent body index, −1 for the world; parents precede children
-- ``jtype`` (nb,) joint type code (``mbs.joints``), ``qadr``/``vadr`` (nb,) first position /
+- ``jtype`` (nb,) joint type code (``mbs.base.codes``), ``qadr``/``vadr`` (nb,) first position /
   velocity index of the joint, −1 when it has none
 - ``offset`` (nb,3) marker position in the parent frame [m]; ``mrot`` (nb,3,3) marker → parent
   rotation; ``axis`` (nb,3) joint axis in marker axes
@@ -14,7 +14,7 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
   ``sup_idx[sup_ptr[b]:sup_ptr[b+1]]`` (its ancestors' joints), sorted; ``own_ptr``,
   ``own_idx`` likewise its own (its joint's and its modes')
 - ``composite`` (nb,): 1 for a body whose subtree's mass matrix is gathered in composite
-  inertias (``mbs.kernels._composite_mass_matrix``; every body below it hangs from its
+  inertias (``mbs.core.kernels._composite_mass_matrix``; every body below it hangs from its
   parent's frame, not from a node of a flexible parent, and that is the cheaper way), 2 for
   the root of such a subtree, 0 otherwise
 - ``gravity`` (3,) [m/s²]
@@ -29,7 +29,7 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
   ``presc_par`` (nP, 8) law parameters, ``tab_ptr`` (nP+1,), ``tab_t``, ``tab_a``, ``tab_v``,
   ``tab_d``: sampled laws
 - ``n_user_force``: 1 when a user generalized force is attached
-- flexible bodies (floating frame of reference, ``mbs.flexible``): ``body_ne`` (nb,) number of
+- flexible bodies (floating frame of reference, ``mbs.flex.flexible``): ``body_ne`` (nb,) number of
   modes (0 for rigid), ``body_eq``/``body_ev`` first modal position/velocity index (−1),
   ``inv_ptr`` (nb+1,) into ``inv``, the concatenated packed inertia invariants;
   ``parent_node`` (nb,) node of a flexible parent carrying the joint's marker (−1: the frame);
@@ -47,6 +47,7 @@ from ..base.codes import FREE, PRISMATIC
 from ..base.errors import ModelError
 from ..base.signatures import combine_user_forces
 from ..flex.flexible import WORK_SIZE
+from .base_motion import mounted
 from .elements import CoordinateForce, CoordinateSpring, SpringDamper
 from .entry import evaluate
 from .prescribed import compile_prescribed
@@ -136,10 +137,10 @@ class Workspace(NamedTuple):
     qdd: np.ndarray  # (nv,) accelerations
     reaction: np.ndarray  # (nP,) generalized forces imposing the prescribed motion (Eq. 13)
     mot: np.ndarray  # (3,) scratch for a prescribed law (q, q̇, q̈)
-    s3: np.ndarray  # (8,3) kinematics scratch vectors
-    s33: np.ndarray  # (6,3,3) kinematics scratch matrices
-    f3: np.ndarray  # (8,3) force-element scratch vectors
-    s6: np.ndarray  # (4,6) assembly scratch
+    s3: np.ndarray  # (8,3) kinematics scratch vectors (rows named in kernels_scratch)
+    s33: np.ndarray  # (6,3,3) kinematics scratch matrices (rows named in kernels_scratch)
+    f3: np.ndarray  # (8,3) force-element scratch vectors (rows named in kernels_scratch)
+    s6: np.ndarray  # (4,6) assembly scratch (rows named in kernels_scratch)
     Mb: np.ndarray  # (6,6) body mass matrix scratch
     sn: np.ndarray  # (nv,) solve scratch
     eye3: np.ndarray  # (3,3) identity (the world's rotation)
@@ -149,12 +150,12 @@ class Workspace(NamedTuple):
     ff: np.ndarray  # (6+ne_max,) its applied generalized force
     gf: np.ndarray  # (6+ne_max,) M_b·γ_b + h_b − f_b scratch
     Kg: np.ndarray  # (ne_max, ne_max) geometric stiffness
-    fa: np.ndarray  # (3,3) frame acceleration scratch: a0, ω̇, tmp
+    fa: np.ndarray  # (3,3) frame acceleration scratch (rows named in kernels_scratch)
     fw: np.ndarray  # (flexible.WORK_SIZE,) flexible-body kernel scratch
     Xp: np.ndarray  # (nb+1,3,3) X = A_p·ρ̃ of each body's joint (ṙ_b = ṙ_p − X·ω_p + …)
     Cp: np.ndarray  # (nb+1,3,3) C = (A_pm·R)ᵀ of each body's joint (ω_b = C·ω_p + …)
-    Ic: np.ndarray  # (nb+1, 6+ne_max, 6+ne_max) composite inertias (kernels.assemble)
-    Fc: np.ndarray  # (6+ne_max,) composite-inertia column scratch
+    Ic: np.ndarray  # (nb+1, 6+ne_max, 6+ne_max) composite inertias (kernels_composite)
+    Fc: np.ndarray  # (6+ne_max,) an inertia times a Jacobian column (assembly, composite)
 
 
 def new_workspace(m: ModelArrays) -> Workspace:
@@ -182,11 +183,15 @@ class CompiledModel:
     Attributes: ``name``, ``arrays`` (:class:`ModelArrays`), ``body_names``, ``q_names`` (nq),
     ``v_names`` (nv), ``q0`` (nq,), ``v0`` (nv,), ``point_names``, ``params`` (the builder's
     parameter record), ``user_force`` and ``user_motion`` (numba functions or None),
-    ``prescribed_names`` (the prescribed coordinates, in partition order).
+    ``prescribed_names`` (the prescribed coordinates, in partition order), ``spring_names``
+    (the spring–dampers, in ``sd_*`` order), ``flexible`` (body name → its immutable
+    :class:`~mbs.flex.flexible.FlexibleBodyData`, flexible bodies only) and ``visuals`` (body
+    name → the visual entries of ``Model.add_visual``, a copy taken at compile time).
     """
 
     def __init__(self, *, name, arrays, body_names, q_names, v_names, q0, v0, point_names,
-                 params, user_force, user_motion, prescribed_names, builder):
+                 params, user_force, user_motion, prescribed_names, spring_names,
+                 flexible, visuals):
         self.name = name
         self.arrays = arrays
         self.body_names = list(body_names)
@@ -199,7 +204,9 @@ class CompiledModel:
         self.user_force = user_force
         self.user_motion = user_motion
         self.prescribed_names = list(prescribed_names)
-        self.builder = builder
+        self.spring_names = list(spring_names)
+        self.flexible = dict(flexible)
+        self.visuals = {body: [dict(e) for e in entries] for body, entries in visuals.items()}
         self._kernels: dict = {}
         self._user_pointers = None
         for a in arrays:
@@ -241,8 +248,7 @@ def _lookup(name: str, names: list, kind: str) -> int:
         raise KeyError(f"Invalid {kind} name {name!r}. Valid names: {names}") from None
 
 
-def _topological_order(model) -> list[str]:
-    bodies = model.bodies
+def _topological_order(bodies: dict) -> list[str]:
     for b in bodies.values():
         if b.parent != "world" and b.parent not in bodies:
             raise ModelError(
@@ -273,14 +279,20 @@ def _topological_order(model) -> list[str]:
 
 
 def compile_model(model) -> CompiledModel:
-    """Resolve and check ``model`` (an :class:`mbs.Model`) and return its compiled form."""
-    if not model.bodies:
+    """Resolve and check ``model`` (an :class:`mbs.Model`) and return its compiled form.
+
+    A moving base recorded on ``model`` (``mbs.excitation.ground.add_ground_motion``) is
+    inserted here, between the world and what hangs from it (:func:`mbs.core.base_motion.mounted`);
+    the builder's records are not changed.
+    """
+    bodies, points = mounted(model)
+    if not bodies:
         raise ModelError(f"model '{model.name}' has no bodies")
     gravity = np.asarray(model.gravity, dtype=float)
     if gravity.shape != (3,) or not np.all(np.isfinite(gravity)):
         raise ModelError(f"model '{model.name}': gravity must be 3 finite components, "
                          f"got {model.gravity!r}")
-    order = _topological_order(model)
+    order = _topological_order(bodies)
     index = {name: i for i, name in enumerate(order)}
     nb = len(order)
 
@@ -307,10 +319,10 @@ def compile_model(model) -> CompiledModel:
     parent_node = np.full(nb, -1, dtype=np.int64)
 
     for i, name in enumerate(order):
-        b = model.bodies[name]
+        b = bodies[name]
         parent[i] = -1 if b.parent == "world" else index[b.parent]
         if b.parent_node is not None:
-            pb = model.bodies.get(b.parent)
+            pb = bodies.get(b.parent)
             if pb is None or pb.flex is None:
                 raise ModelError(f"body '{name}': node={b.parent_node} needs a flexible parent, "
                                  f"but '{b.parent}' is not a flexible body")
@@ -386,22 +398,22 @@ def compile_model(model) -> CompiledModel:
     own_idx = np.array([d for dofs in own_dofs for d in dofs], dtype=np.int64)
 
     # Points.
-    point_names = list(model.points)
+    point_names = list(points)
     pt_body = np.zeros(len(point_names), dtype=np.int64)
     pt_pos = np.zeros((len(point_names), 3))
     for k, pname in enumerate(point_names):
-        p = model.points[pname]
+        p = points[pname]
         if p.body != "world" and p.body not in index:
             raise ModelError(f"point '{pname}': unknown body '{p.body}'. "
                              f"Valid bodies: {['world', *order]}")
-        if p.body != "world" and model.bodies[p.body].flex is not None:
+        if p.body != "world" and bodies[p.body].flex is not None:
             raise ModelError(f"point '{pname}': points on flexible body '{p.body}' are not "
                              "supported; attach a rigid body at one of its nodes instead")
         pt_body[k] = -1 if p.body == "world" else index[p.body]
         pt_pos[k] = p.position
 
     def point_index(owner: str, pname: str) -> int:
-        if pname not in model.points:
+        if pname not in points:
             raise ModelError(f"{owner}: unknown point '{pname}'. Valid points: {point_names}")
         return point_names.index(pname)
 
@@ -447,7 +459,7 @@ def compile_model(model) -> CompiledModel:
     shape_ptr = np.zeros(nb + 1, dtype=np.int64)
     invs, nodes, phis, psis = [], [], [], []
     for i, name in enumerate(order):
-        fb = model.bodies[name].flex
+        fb = bodies[name].flex
         if fb is None:
             inv_ptr[i + 1], node_ptr[i + 1], shape_ptr[i + 1] = (inv_ptr[i], node_ptr[i],
                                                                  shape_ptr[i])
@@ -492,7 +504,10 @@ def compile_model(model) -> CompiledModel:
     cm = CompiledModel(
         name=model.name, arrays=arrays, body_names=order, q_names=q_names, v_names=v_names,
         q0=q0, v0=v0, point_names=point_names, params=model.params, user_force=user_force,
-        user_motion=presc["user_motion"], prescribed_names=presc["names"], builder=model,
+        user_motion=presc["user_motion"], prescribed_names=presc["names"],
+        spring_names=[s.name for s in sds],
+        flexible={name: bodies[name].flex for name in order if bodies[name].flex is not None},
+        visuals=model.visuals,
     )
     _check_mass_matrix(cm)
     return cm
@@ -501,7 +516,7 @@ def compile_model(model) -> CompiledModel:
 def _composite_flags(parent: np.ndarray, parent_node: np.ndarray, sup_ptr: np.ndarray,
                      own_ptr: np.ndarray, body_ne: np.ndarray) -> np.ndarray:
     """``ModelArrays.composite``: which subtrees gather their mass matrix in composite
-    inertias (``mbs.kernels._composite_mass_matrix``): 1, or 2 for the subtree's root, else 0.
+    inertias (``mbs.core.kernels._composite_mass_matrix``): 1, or 2 for the subtree's root, else 0.
 
     A subtree can when every body in it below its root hangs from its parent's frame (none
     from a node of a flexible body); it does when that costs fewer multiply-adds than the

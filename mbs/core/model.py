@@ -1,7 +1,7 @@
 """The model builder: bodies in a kinematic tree, points, force elements.
 
 ``Model`` is mutable and friendly; ``Model.compile()`` checks it and produces an immutable
-:class:`mbs.compiled.CompiledModel` of flat arrays for the kernels (the split of MuJoCo's
+:class:`mbs.core.compiled.CompiledModel` of flat arrays for the kernels (the split of MuJoCo's
 ``mjSpec``/``mjModel`` and Pinocchio's ``Model``/``Data``). Edit the builder and compile again.
 
 Units are SI throughout: kg, m, s, N, N·m, rad.
@@ -14,9 +14,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..base.checks import finite_scalar
 from ..base.errors import ModelError
 from ..base.signatures import check_user_force
 from ..flex.flexible import FlexibleBodyData
+from .base_motion import MovingBase
 from .compiled import compile_model
 from .elements import (
     WORLD,
@@ -25,9 +27,8 @@ from .elements import (
     CoordinateSpring,
     Point,
     SpringDamper,
-    _rotation,
-    _scalar,
-    _vector,
+    as_rotation,
+    as_vector,
     check_inertia,
 )
 from .joints import Fixed, Joint
@@ -55,6 +56,7 @@ class Model:
     prescribed: dict = field(default_factory=dict)
     params: dict = field(default_factory=dict)
     visuals: dict = field(default_factory=dict)
+    ground_motion: MovingBase | None = None
 
     # -- names -----------------------------------------------------------------------------
     def _check_new_name(self, name: str, kind: str) -> str:
@@ -62,7 +64,9 @@ class Model:
             raise ModelError(f"{kind} name must be a non-empty string, got {name!r}")
         if name == WORLD:
             raise ModelError(f"{kind} name '{WORLD}' is reserved for the fixed ground frame")
-        taken = {**{b: "body" for b in self.bodies}, **{p: "point" for p in self.points},
+        base = [] if self.ground_motion is None else self.ground_motion.names
+        taken = {**{b: "body" for b in [*self.bodies, *base]},
+                 **{p: "point" for p in self.points},
                  **{f: "force element" for f in self.forces}}
         if name in taken:
             raise ModelError(f"duplicate name: {kind} '{name}' — a {taken[name]} of that "
@@ -95,10 +99,10 @@ class Model:
         ``at`` is an extra offset in the parent frame.
         """
         self._check_new_name(name, "body")
-        m = _scalar(mass, f"body '{name}': mass")
+        m = finite_scalar(mass, f"body '{name}': mass")
         if m < 0.0:
             raise ModelError(f"body '{name}': mass must be ≥ 0 kg, got {m}")
-        c = _vector(com, 3, f"body '{name}': com")
+        c = as_vector(com, 3, f"body '{name}': com")
         j = np.zeros((3, 3)) if inertia is None else check_inertia(inertia, f"body '{name}'")
         joint = Fixed() if joint is None else joint
         if not isinstance(joint, Joint):
@@ -107,8 +111,8 @@ class Model:
             raise ModelError(f"body '{name}': parent must be a body name, got {parent!r}")
         body = Body(
             name=name, mass=m, com=c, inertia=j, parent=parent, joint=joint,
-            at=_vector(at, 3, f"body '{name}': at"),
-            orientation=_rotation(orientation, f"body '{name}': orientation"),
+            at=as_vector(at, 3, f"body '{name}': at"),
+            orientation=as_rotation(orientation, f"body '{name}': orientation"),
             parent_node=None if node is None else int(node),
         )
         # Validate the joint's own data now, so the error points at this call.
@@ -130,8 +134,8 @@ class Model:
         node: int | None = None,
     ):
         """Add a modally reduced flexible body (floating frame of reference) described by
-        ``data`` (:class:`mbs.flexible.FlexibleBodyData`, e.g. from
-        ``mbs.flexible.flexible_body_from_beam``). Its frame is placed like a rigid body's; its
+        ``data`` (:class:`mbs.flex.flexible.FlexibleBodyData`, e.g. from
+        ``mbs.flex.flexible.flexible_body_from_beam``). Its frame is placed like a rigid body's; its
         modal coordinates are named ``f"{name}.{mode}"`` and follow the joint's coordinates."""
         if not isinstance(data, FlexibleBodyData):
             raise ModelError(f"flexible body '{name}': data must be an "
@@ -145,7 +149,7 @@ class Model:
     def add_point(self, name: str, body: str, position=(0.0, 0.0, 0.0)) -> Point:
         """Name a point fixed on ``body`` ("world" allowed) at ``position`` [m] (body frame)."""
         self._check_new_name(name, "point")
-        p = Point(name, body, _vector(position, 3, f"point '{name}': position"))
+        p = Point(name, body, as_vector(position, 3, f"point '{name}': position"))
         self.points[name] = p
         return p
 
@@ -164,8 +168,8 @@ class Model:
         """Linear 3-D spring–damper between two named points; ``stiffness`` [N/m] and
         ``damping`` [N·s/m] are scalars or per-axis 3-vectors in ``frame`` ("world" or "a")."""
         self._check_new_name(name, "force element")
-        k = _vector(stiffness, 3, f"spring-damper '{name}': stiffness")
-        d = _vector(damping, 3, f"spring-damper '{name}': damping")
+        k = as_vector(stiffness, 3, f"spring-damper '{name}': stiffness")
+        d = as_vector(damping, 3, f"spring-damper '{name}': damping")
         if np.any(k < 0):
             raise ModelError(f"spring-damper '{name}': stiffness must be ≥ 0, got {k.tolist()}")
         if np.any(d < 0):
@@ -175,7 +179,7 @@ class Model:
                 f"spring-damper '{name}': frame must be 'world' or 'a', got {frame!r}"
             )
         el = SpringDamper(name, point_a, point_b, k, d,
-                          _vector(rest, 3, f"spring-damper '{name}': rest"), frame)
+                          as_vector(rest, 3, f"spring-damper '{name}': rest"), frame)
         self.forces[name] = el
         return el
 
@@ -185,13 +189,14 @@ class Model:
     ) -> CoordinateSpring:
         """Spring [N/m or N·m/rad] and damper [N·s/m or N·m·s/rad] on one coordinate."""
         self._check_new_name(name, "force element")
-        k = _scalar(stiffness, f"coordinate spring '{name}': stiffness")
-        d = _scalar(damping, f"coordinate spring '{name}': damping")
+        k = finite_scalar(stiffness, f"coordinate spring '{name}': stiffness")
+        d = finite_scalar(damping, f"coordinate spring '{name}': damping")
         if k < 0 or d < 0:
             raise ModelError(
                 f"coordinate spring '{name}': stiffness and damping must be ≥ 0, got {k}, {d}"
             )
-        el = CoordinateSpring(name, coord, k, d, _scalar(rest, f"coordinate spring '{name}': rest"))
+        rest = finite_scalar(rest, f"coordinate spring '{name}': rest")
+        el = CoordinateSpring(name, coord, k, d, rest)
         self.forces[name] = el
         return el
 
@@ -219,13 +224,28 @@ class Model:
         self.user_forces.append(function)
 
     def prescribe(self, coord: str, law) -> None:
-        """Prescribe coordinate ``coord`` by a motion ``law`` (``mbs.prescribed``): it leaves the
-        unknowns, and its reaction — the generalized force that imposes it — comes out (Eq. 13).
+        """Prescribe coordinate ``coord`` by a motion ``law`` (``mbs.core.prescribed``): it leaves
+        the unknowns, and its reaction — the generalized force that imposes it — comes out
+        (Eq. 13).
         """
         if not isinstance(law, MotionLaw):
             raise ModelError(f"prescribe('{coord}'): law must be an mbs.prescribed law, "
                              f"got {law!r}")
         self.prescribed[coord] = law
+
+    def set_ground_motion(self, base: MovingBase) -> None:
+        """Put the model on the moving ``base`` (``mbs.excitation.ground.add_ground_motion``):
+        on compiling, its frames are inserted between the world and every body and point that
+        hangs from the world; the bodies and points themselves are not changed."""
+        if self.ground_motion is not None:
+            raise ModelError(f"model '{self.name}' already has a moving base; "
+                             "add_ground_motion can be applied once")
+        if not isinstance(base, MovingBase):
+            raise ModelError(f"set_ground_motion: expected an mbs.core.base_motion.MovingBase, "
+                             f"got {base!r}")
+        for name, _ in base.frames:
+            self._check_new_name(name, "body")
+        self.ground_motion = base
 
     def add_visual(self, body: str, mesh=None, *, color=None, opacity: float = 1.0,
                    origin=None) -> None:
@@ -240,5 +260,5 @@ class Model:
 
     # -- compile ---------------------------------------------------------------------------
     def compile(self):
-        """Check the model and build its :class:`~mbs.compiled.CompiledModel`."""
+        """Check the model and build its :class:`~mbs.core.compiled.CompiledModel`."""
         return compile_model(self)

@@ -2,8 +2,10 @@
 
 ``add_ground_motion(model, x=law, y=law, z=law)`` inserts a moving base — a chain of massless
 frames on prismatic joints along world X, Y, Z named ``ground.x``, ``ground.y``, ``ground.z`` —
-between the world and every body (and world point) that hung from the world, and prescribes its
-coordinates by the given motion laws. The reactions of these coordinates are the forces the base
+between the world and every body (and world point) that hangs from the world, and prescribes its
+coordinates by the given motion laws. The base is recorded on the builder
+(``Model.ground_motion``) and inserted when the model is compiled; the builder's bodies and
+points keep their parents. The reactions of these coordinates are the forces the base
 must apply to impose the motion: the base shear along X and Y and the vertical force along Z,
 ``result.reaction("ground.x")`` [N].
 """
@@ -13,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..base.errors import ModelError
+from ..core.base_motion import MovingBase
+from ..core.entry import evaluate
 from ..core.joints import Prismatic, Revolute
 from ..core.prescribed import MotionLaw, Table
 
@@ -22,7 +26,7 @@ AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 def _as_law(value, axis: str) -> MotionLaw:
     if isinstance(value, MotionLaw):
         return value
-    if hasattr(value, "t") and hasattr(value, "a"):  # an mbs.seismic.Accelerogram
+    if hasattr(value, "t") and hasattr(value, "a"):  # an mbs.excitation.accelerogram.Accelerogram
         return Table(value.t, value.a)
     raise ModelError(f"ground motion along {axis}: expected an mbs.prescribed law or an "
                      f"Accelerogram, got {value!r}")
@@ -33,9 +37,10 @@ def add_ground_motion(model, x=None, y=None, z=None, *, rx=None, ry=None, rz=Non
 
     Each of ``x``, ``y``, ``z`` (translations along world axes [m]) and ``rx``, ``ry``, ``rz``
     (rotations about the base's axes [rad], applied after the translations) is an
-    ``mbs.prescribed`` law or, for translations, an ``mbs.seismic.Accelerogram`` (sampled
+    ``mbs.core.prescribed`` law or, for translations, an
+    ``mbs.excitation.accelerogram.Accelerogram`` (sampled
     acceleration [m/s²], integrated exactly); an axis not given gets no coordinate. A rotation
-    held at zero (``mbs.prescribed.Constant(0.0)``) makes its reaction the overturning moment
+    held at zero (``mbs.core.prescribed.Constant(0.0)``) makes its reaction the overturning moment
     about that axis through the base origin [N·m].
     """
     laws = {k: v for k, v in (("x", x), ("y", y), ("z", z), ("rx", rx), ("ry", ry), ("rz", rz))
@@ -45,10 +50,8 @@ def add_ground_motion(model, x=None, y=None, z=None, *, rx=None, ry=None, rz=Non
     if any(b.startswith("ground") for b in model.bodies):
         raise ModelError(f"model '{model.name}' already has a body named ground*; "
                          "add_ground_motion can be applied once")
-    roots = [b for b in model.bodies.values() if b.parent == "world"]
-    world_points = [p for p in model.points.values() if p.body == "world"]
-    parent = "world"
-    names = []
+    frames = []
+    prescriptions = []
     for axis, law in laws.items():
         body = f"ground_{axis}"
         coord = f"ground.{axis}"
@@ -59,15 +62,12 @@ def add_ground_motion(model, x=None, y=None, z=None, *, rx=None, ry=None, rz=Non
             joint = Revolute(axis=AXES[axis[1]], names=(coord,))
         else:
             joint = Prismatic(axis=AXES[axis], names=(coord,))
-        model.add_body(body, mass=0.0, parent=parent, joint=joint)
-        model.prescribe(coord, _as_law(law, axis))
-        parent = body
-        names.append(coord)
-    for b in roots:
-        b.parent = parent
-    for p in world_points:
-        p.body = parent
-    return names
+        frames.append((body, joint))
+        prescriptions.append((coord, _as_law(law, axis)))
+    model.set_ground_motion(MovingBase(tuple(frames)))
+    for coord, law in prescriptions:
+        model.prescribe(coord, law)
+    return [coord for coord, _ in prescriptions]
 
 
 def base_loads(cm, result, base: str | None = None) -> dict:
@@ -79,8 +79,6 @@ def base_loads(cm, result, base: str | None = None) -> dict:
     ω_b × J_b·ω_b)], with r_b, a_b the mass centre's position and absolute acceleration and J_b
     the inertia about it. Returns {"shear": (nt,3), "moment": (nt,3)}.
     """
-    from ..core.entry import evaluate
-
     a = cm.arrays
     names = cm.body_names
     if base is None:
@@ -100,7 +98,7 @@ def base_loads(cm, result, base: str | None = None) -> dict:
         for b in range(a.nb):
             m = a.mass[b]
             jo = a.inertia_o[b]
-            flex = cm.builder.bodies[names[b]].flex
+            flex = cm.flexible.get(names[b])
             if flex is not None:
                 _flexible_body_loads(a, ws, b, flex, result, k, rO, shear, moment)
                 continue

@@ -1,29 +1,12 @@
-"""From a compiled model and a result to the browser: the scene, its animation, ``mbs view``.
+"""From a compiled model and a result to the browser: the animation, its page, ``mbs view``.
 
-:mod:`mbs.viewer` knows nothing of models; this module is the bridge. It turns a
-:class:`~mbs.compiled.CompiledModel` into :class:`~mbs.viewer.VisualObject` meshes and a
-:class:`~mbs.result.Result` into an :class:`~mbs.viewer.Animation` of their world poses, computed
-by the engine's own kinematics kernel (:func:`mbs.kernels.kinematics`).
-
-What is drawn (object names in brackets; ``<b>``, ``<p>``, ``<s>`` are body, point and
-spring–damper names, with ``/`` written ``%2F``):
-
-* every body with mass [``body/<b>/shape``]: the user's visuals (``Model.add_visual``), else a
-  shape generated from its mass data — the **uniform solid of the same mass and the same
-  principal moments about the mass centre**, placed at the mass centre and turned to the
-  principal axes: a cylinder when two moments are equal (a disc for the thin disc, whose third
-  moment is the sum of the other two), a box otherwise, a small sphere for a point mass. The
-  generated shapes are translucent (they stand for inertia, not for the real outline) and a
-  cylinder carries a dark sector so that its spin shows. Massless frames get nothing unless the
-  user gave them visuals [``body/<b>/visual<k>``];
-* named points as small dark spheres [``point/<p>``];
-* spring–dampers as coils [``spring/<s>/coil<k>``]: ``SPRING_COILS`` rings evenly spaced between
-  the two end points, normal to the line joining them. The viewer animates rigid poses only, so
-  an element is not one stretched cylinder: its rings spread apart as the element stretches and
-  crowd together as it shortens, as the turns of a coil spring do;
-* a checkered ground plane just below the lowest point the scene reaches [``ground``], its cells
-  aligned with the world origin, and the world axes standing on its corner nearest (−x, −y)
-  [``axes``], x red, y green, z blue.
+:mod:`mbs.viz.viewer` knows nothing of models; this module and :mod:`mbs.viz.objects` are the
+bridge. :mod:`mbs.viz.objects` turns a :class:`~mbs.core.compiled.CompiledModel` into
+:class:`~mbs.viz.viewer.VisualObject` meshes (what is drawn and how objects are named is told
+there); this module turns a :class:`~mbs.solve.result.Result` into an
+:class:`~mbs.viz.viewer.Animation` of their world poses, computed by the engine's own kinematics
+kernel (:func:`mbs.core.kernels.kinematics`), writes it as a page, adds bodies from meshes and
+animates mode shapes.
 
 Displacement magnification (``scale``): vibration amplitudes of millimetres on a model of metres
 do not show at true scale. A scale factor ``s`` multiplies the **translational coordinates**
@@ -37,12 +20,11 @@ attached to the bodies — visuals, points, spring coils, traces — follows the
 World frame: ``z`` up, metres, seconds.
 """
 
+
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -51,7 +33,22 @@ import trimesh
 
 from ..base.codes import FREE, PRISMATIC
 from ..base.errors import ModelError
+from ..solve.result import Result
 from . import geometry
+from .objects import (
+    PALETTE,
+    SPRING_COILS,
+    Scene,
+    build_scene,
+    ground_objects,
+    model_size,
+    nice_floor,
+    path_part,
+    point_positions,
+    rest_poses,
+    scene_objects,
+    world_poses,
+)
 from .viewer import Animation, VisualObject, export_html, keyframe_indices
 
 __all__ = [
@@ -64,276 +61,8 @@ __all__ = [
     "scene_objects",
 ]
 
-#: Body colours (RGB 0..1), assigned in the model's body order to bodies that are drawn.
-PALETTE: tuple[tuple[float, float, float], ...] = (
-    (0.27, 0.47, 0.71),  # blue
-    (0.93, 0.56, 0.17),  # orange
-    (0.33, 0.62, 0.33),  # green
-    (0.58, 0.42, 0.71),  # purple
-    (0.55, 0.40, 0.33),  # brown
-    (0.30, 0.71, 0.75),  # teal
-    (0.85, 0.74, 0.25),  # ochre
-    (0.50, 0.50, 0.52),  # grey
-)
-#: Number of rings drawn per spring–damper.
-SPRING_COILS = 12
-
-GENERATED_OPACITY = 0.6  # generated inertia shapes are translucent
-POINT_COLOR = (0.12, 0.12, 0.14)
-SPRING_COLOR = (0.30, 0.30, 0.33)
 TRACE_COLOR = (0.86, 0.10, 0.16)
-GROUND_COLORS = ((0.86, 0.86, 0.84), (0.78, 0.78, 0.76))
 MAX_TRACE_POINTS = 20_000
-
-# Sizes relative to the model size L (the extent of the model in its reference configuration).
-_POINT_MASS_RADIUS = 0.05  # sphere of a point mass
-_MARKER_RADIUS = 0.02  # named points
-_COIL_RADIUS = 0.035  # spring rings (major radius); tube radius a fifth of it
-_AXES_SIZE = 0.3
-_MIN_ASPECT = 0.04  # a generated box or cylinder is no thinner than this × its largest size
-_MIN_DISC_THICKNESS = 0.08  # × radius, for the thin disc (exact thickness zero)
-_EQUAL_MOMENTS = 1e-3  # principal moments closer than this × the largest are equal
-
-
-# ----------------------------------------------------------------------------------------------
-# Scene description
-# ----------------------------------------------------------------------------------------------
-
-
-@dataclass
-class _Binding:
-    """How one visual object moves: fixed on body ``body`` at ``local`` (4×4, body frame), or
-    as a ring of spring–damper ``spring``, ``fraction`` of the way from its end a to end b."""
-
-    body: int = -1
-    local: np.ndarray | None = None
-    spring: int = -1
-    fraction: float = 0.0
-    node: int = -1  # a segment of flexible body ``body`` from node ``node`` to ``node + 1``
-
-
-@dataclass
-class _Scene:
-    objects: list[VisualObject]
-    bindings: list[_Binding | None]  # None: static (world coordinates)
-    size: float  # model size L [m]
-    spring_names: list[str]
-
-
-def _part(name: str) -> str:
-    """A model name as one component of a viewer path (``/`` escaped, reserved names avoided)."""
-    s = name.replace("%", "%25").replace("/", "%2F")
-    return "%" + s if s in (".", "..", "<object>") else s
-
-
-def _homogeneous(R: np.ndarray | None = None, p: Sequence[float] | None = None) -> np.ndarray:
-    T = np.eye(4)
-    if R is not None:
-        T[:3, :3] = R
-    if p is not None:
-        T[:3, 3] = p
-    return T
-
-
-def _rest_kinematics(cm) -> tuple[np.ndarray, np.ndarray]:
-    """Frame origins (nb, 3) and rotations (nb, 3, 3) in the reference configuration q0."""
-    r, A = _kinematics(cm, cm.q0[None, :])
-    return r[0], A[0]
-
-
-def _kinematics(cm, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World origins (F, nb, 3) and rotations body → world (F, nb, 3, 3) at positions q (F, nq),
-    by the engine's kinematics kernel."""
-    from ..core.kernels import kinematics
-
-    m = cm.arrays
-    ws = cm.new_workspace()
-    n = q.shape[0]
-    r = np.empty((n, m.nb, 3))
-    A = np.empty((n, m.nb, 3, 3))
-    for k in range(n):
-        ws.q[:] = q[k]
-        kinematics(m, ws, ws.q, ws.v)
-        r[k] = ws.r[: m.nb]  # the workspace may hold a slot for the world after the bodies
-        A[k] = ws.A[: m.nb]
-    return r, A
-
-
-def _central_inertia(cm, b: int) -> np.ndarray:
-    """Inertia about the mass centre, body axes [kg·m²], from the compiled ``inertia_o``."""
-    m = cm.arrays
-    c = m.com[b]
-    J = m.inertia_o[b] - m.mass[b] * (c @ c * np.eye(3) - np.outer(c, c))
-    return 0.5 * (J + J.T)
-
-
-def _principal(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Principal moments (ascending) and axes (columns, a proper rotation)."""
-    p, V = np.linalg.eigh(J)
-    if np.linalg.det(V) < 0.0:
-        V[:, 0] = -V[:, 0]
-    return np.maximum(p, 0.0), V
-
-
-def _equivalent_dimensions(mass: float, J: np.ndarray) -> tuple[str, np.ndarray, np.ndarray]:
-    """The uniform solid with ``mass`` and central inertia ``J``.
-
-    Returns ``(kind, dims, R)``: kind "point" (dims empty), "cylinder" (dims = radius, length;
-    axis = third column of R) or "box" (dims = edge lengths along the columns of R).
-
-    Box of edges a_i: J_i = m·(a_j² + a_k²)/12, so a_i² = 6·(J_j + J_k − J_i)/m. Cylinder of
-    radius r and length h: J_axial = m·r²/2, J_diametral = m·(3r² + h²)/12.
-    """
-    p, V = _principal(J)
-    if mass <= 0.0 or p[2] <= 0.0 or math.sqrt(6.0 * p[2] / mass) < 1e-9:
-        return "point", np.zeros(0), np.eye(3)
-    tol = _EQUAL_MOMENTS * p[2]
-    eq01, eq12 = abs(p[1] - p[0]) <= tol, abs(p[2] - p[1]) <= tol
-    if eq01 != eq12:  # exactly two equal: axisymmetric about the third axis
-        k = 2 if eq01 else 0
-        others = [i for i in range(3) if i != k]
-        j_axial, j_diam = p[k], 0.5 * (p[others[0]] + p[others[1]])
-        radius = math.sqrt(2.0 * j_axial / mass)
-        length = math.sqrt(max(12.0 * j_diam - 6.0 * j_axial, 0.0) / mass)
-        # Columns: the two transverse axes, then the symmetry axis (kept right-handed).
-        R = V[:, [*others, k]]
-        if np.linalg.det(R) < 0.0:
-            R[:, 0] = -R[:, 0]
-        return "cylinder", np.array([radius, length]), R
-    edges = np.sqrt(np.maximum(6.0 * (p.sum() - 2.0 * p), 0.0) / mass)
-    return "box", edges, V
-
-
-def _sector_colors(mesh: trimesh.Trimesh, rgb: Sequence[float]) -> None:
-    """Face colours: ``rgb``, darker on the sector |angle about z| < 22.5° (an index mark)."""
-    c = mesh.triangles_center
-    angle = np.arctan2(c[:, 1], c[:, 0])
-    mark = np.abs(angle) < math.pi / 8.0
-    base = np.array([*(255.0 * np.asarray(rgb)), 255.0])
-    dark = np.array([*(0.45 * 255.0 * np.asarray(rgb)), 255.0])
-    colors = np.where(mark[:, None], dark, base)
-    mesh.visual.face_colors = np.round(colors).astype(np.uint8)
-
-
-def _generated_mesh(mass: float, com: np.ndarray, J: np.ndarray, size: float,
-                    rgb: Sequence[float]) -> trimesh.Trimesh:
-    """The generated shape of a body, in body coordinates (see the module docstring)."""
-    kind, dims, R = _equivalent_dimensions(mass, J)
-    if kind == "point":
-        mesh = trimesh.creation.icosphere(subdivisions=2, radius=_POINT_MASS_RADIUS * size)
-    elif kind == "cylinder":
-        radius, length = dims
-        top = max(2.0 * radius, length)
-        radius = max(radius, 0.5 * _MIN_ASPECT * top)
-        length = max(length, _MIN_ASPECT * top, _MIN_DISC_THICKNESS * radius)
-        mesh = trimesh.creation.cylinder(radius=radius, height=length, sections=64)
-        _sector_colors(mesh, rgb)
-    else:
-        edges = np.maximum(dims, _MIN_ASPECT * dims.max())
-        mesh = trimesh.creation.box(extents=edges)
-    mesh.apply_transform(_homogeneous(R, com))
-    return mesh
-
-
-def _model_size(cm, r0: np.ndarray, A0: np.ndarray) -> float:
-    """A length L for sizing markers: the extent of frame origins, mass centres, named points
-    and equivalent inertia shapes in the reference configuration (1 m if all is one point).
-    User visuals do not count, so that a tall decorative mesh does not inflate the markers."""
-    m = cm.arrays
-    pts = [np.zeros((1, 3)), r0, r0 + np.einsum("bij,bj->bi", A0, m.com)]
-    pts.append(_point_positions(cm, r0[None], A0[None])[0])
-    largest = 0.0
-    for b in range(m.nb):
-        kind, dims, _ = _equivalent_dimensions(m.mass[b], _central_inertia(cm, b))
-        if kind == "cylinder":
-            largest = max(largest, 2.0 * dims[0], dims[1])
-        elif kind == "box":
-            largest = max(largest, float(np.linalg.norm(dims)))
-    allp = np.vstack(pts)
-    diag = float(np.linalg.norm(allp.max(axis=0) - allp.min(axis=0)))
-    L = max(diag, largest)
-    return L if L > 1e-9 else 1.0
-
-
-def _visual_mesh(body: str, entry: Mapping[str, Any]) -> trimesh.Trimesh:
-    """The mesh of a user visual in body coordinates (its ``origin`` applied to a copy)."""
-    src = entry.get("mesh")
-    if isinstance(src, (str, os.PathLike)):
-        mesh = geometry.load_mesh(src)
-    elif isinstance(src, trimesh.Trimesh):
-        mesh = src.copy()
-    else:
-        raise ModelError(f"visual of body '{body}': mesh must be a trimesh.Trimesh or a path to "
-                         f"an STL/OBJ file, got {type(src).__name__}")
-    origin = entry.get("origin")
-    if origin is not None:
-        T = np.asarray(origin, dtype=float)
-        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
-            raise ModelError(f"visual of body '{body}': origin must be a finite 4×4 transform, "
-                             f"got shape {T.shape}")
-        mesh.apply_transform(T)
-    return mesh
-
-
-def _color(body: str, value: Any, default: tuple[float, float, float]) -> tuple:
-    if value is None:
-        return default
-    c = np.asarray(value, dtype=float)
-    if c.shape != (3,) or not np.all((c >= 0.0) & (c <= 1.0)):
-        raise ModelError(f"visual of body '{body}': color must be 3 numbers in 0..1 (RGB), "
-                         f"got {value!r}")
-    return tuple(float(x) for x in c)
-
-
-def _point_positions(cm, r: np.ndarray, A: np.ndarray) -> np.ndarray:
-    """World positions (F, npt, 3) of the named points for frames of origins r, rotations A."""
-    m = cm.arrays
-    out = np.empty((r.shape[0], len(m.pt_body), 3))
-    for k, b in enumerate(m.pt_body):
-        if b < 0:
-            out[:, k] = m.pt_pos[k]
-        else:
-            out[:, k] = r[:, b] + A[:, b] @ m.pt_pos[k]
-    return out
-
-
-def _checker_ground(lo: np.ndarray, hi: np.ndarray, z: float, cell: float) -> trimesh.Trimesh:
-    """A flat checkerboard covering [lo, hi] in x, y at height z, cells of ``cell`` metres
-    aligned with the origin; its faces face up."""
-    i0, i1 = math.floor(lo[0] / cell), math.ceil(hi[0] / cell)
-    j0, j1 = math.floor(lo[1] / cell), math.ceil(hi[1] / cell)
-    xs, ys = cell * np.arange(i0, i1 + 1), cell * np.arange(j0, j1 + 1)
-    nx, ny = xs.size, ys.size
-    X, Y = np.meshgrid(xs, ys, indexing="ij")
-    vertices = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, z)])
-    faces, colors = [], []
-    for i in range(nx - 1):
-        for j in range(ny - 1):
-            a, b, c, d = i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1
-            faces += [[a, b, c], [a, c, d]]
-            shade = GROUND_COLORS[(i + i0 + j + j0) % 2]
-            colors += [shade, shade]
-    mesh = trimesh.Trimesh(vertices, np.array(faces), process=False)
-    rgba = np.column_stack([np.array(colors) * 255.0, np.full(len(colors), 255.0)])
-    mesh.visual.face_colors = np.round(rgba).astype(np.uint8)
-    return mesh
-
-
-def _ground(lo: np.ndarray, hi: np.ndarray, size: float) -> list[VisualObject]:
-    """The ground — a checkerboard of 1-2-5 cells a little larger than the footprint of
-    [lo, hi] and of the origin, 0.15·L below the lowest point (or below z = 0 if that is lower)
-    — and the world axes standing on its corner nearest (−x, −y)."""
-    if not np.all(np.isfinite(lo)):
-        lo, hi = -0.5 * size * np.ones(3), 0.5 * size * np.ones(3)
-    cell = _nice_floor(size / 4.0)
-    margin = 0.2 * size
-    z = min(float(lo[2]), 0.0) - 0.15 * size
-    g_lo, g_hi = np.minimum(lo, 0.0) - margin, np.maximum(hi, 0.0) + margin
-    mesh = _checker_ground(g_lo, g_hi, z, cell)
-    corner = np.array([mesh.bounds[0, 0] + 0.5 * cell, mesh.bounds[0, 1] + 0.5 * cell, z])
-    axes = geometry.axes_triad(_AXES_SIZE * size)
-    axes.apply_translation(corner)
-    return [VisualObject("ground", mesh, GROUND_COLORS[0]), VisualObject("axes", axes)]
 
 
 def _animated_bounds(objects: Sequence[VisualObject], anim: Animation
@@ -355,128 +84,6 @@ def _animated_bounds(objects: Sequence[VisualObject], anim: Animation
     for p in anim.traces.values():
         lo, hi = np.minimum(lo, p.min(axis=0)), np.maximum(hi, p.max(axis=0))
     return lo, hi
-
-
-def _nice_floor(x: float) -> float:
-    """Largest 1, 2, 5 × 10^k not above ``x`` (x > 0)."""
-    k = math.floor(math.log10(x))
-    for mult in (5.0, 2.0, 1.0):
-        if mult * 10.0**k <= x * (1.0 + 1e-12):
-            return mult * 10.0**k
-    return 10.0**k  # pragma: no cover - 1·10^k is always below x
-
-
-def _build_scene(cm) -> _Scene:
-    m = cm.arrays
-    r0, A0 = _rest_kinematics(cm)
-    L = _model_size(cm, r0, A0)
-    visuals = cm.builder.visuals
-    objects: list[VisualObject] = []
-    bindings: list[_Binding | None] = []
-    moves = np.diff(m.sup_ptr) > 0  # bodies that some coordinate moves
-
-    def add(obj: VisualObject, body: int, local: np.ndarray) -> None:
-        if body >= 0 and not moves[body]:
-            # Never moves: draw it where it is, with no animation track.
-            obj.mesh.apply_transform(_homogeneous(A0[body], r0[body]) @ local)
-            objects.append(obj)
-            bindings.append(None)
-        elif body < 0:
-            obj.mesh.apply_transform(local)
-            objects.append(obj)
-            bindings.append(None)
-        else:
-            objects.append(obj)
-            bindings.append(_Binding(body=body, local=local))
-
-    drawn = 0
-    for b, name in enumerate(cm.body_names):
-        entries = visuals.get(name, [])
-        if m.mass[b] <= 0.0 and not entries:
-            continue
-        rgb = PALETTE[drawn % len(PALETTE)]
-        drawn += 1
-        base = f"body/{_part(name)}"
-        if m.body_ne[b] > 0:
-            # a flexible body is drawn deformed: one tube segment between consecutive nodes
-            # (thin, over the user's rigid meshes if it has any)
-            nodes = cm.builder.bodies[name].flex.positions
-            radius = max(0.01 * L, 0.02 * float(np.linalg.norm(np.ptp(nodes, axis=0))))
-            if entries:
-                radius *= 0.3
-            for k in range(nodes.shape[0] - 1):
-                length = float(np.linalg.norm(nodes[k + 1] - nodes[k]))
-                if length <= 0.0:
-                    continue
-                seg = trimesh.creation.cylinder(radius=radius, height=length, sections=16)
-                objects.append(VisualObject(f"{base}/seg{k:03d}", seg, rgb))
-                bindings.append(_Binding(body=b, node=k))
-            if not entries:
-                continue
-        if not entries:
-            entries = [{"mesh": None, "color": None, "opacity": 1.0}]
-        for k, e in enumerate(entries):
-            color = _color(name, e.get("color"), rgb)
-            if e.get("mesh") is None:
-                if m.mass[b] <= 0.0:
-                    raise ModelError(f"visual of body '{name}': a massless body has no shape to "
-                                     "generate; give a mesh")
-                mesh = _generated_mesh(m.mass[b], m.com[b], _central_inertia(cm, b), L, color)
-                opacity = GENERATED_OPACITY * float(e.get("opacity", 1.0))
-                label = "shape" if len(entries) == 1 else f"shape{k}"
-            else:
-                mesh = _visual_mesh(name, e)
-                opacity = float(e.get("opacity", 1.0))
-                label = "visual" if len(entries) == 1 else f"visual{k}"
-            add(VisualObject(f"{base}/{label}", mesh, color, opacity), b, np.eye(4))
-
-    for k, pname in enumerate(cm.point_names):
-        sphere = trimesh.creation.icosphere(subdivisions=1, radius=_MARKER_RADIUS * L)
-        add(VisualObject(f"point/{_part(pname)}", sphere, POINT_COLOR), int(m.pt_body[k]),
-            _homogeneous(p=m.pt_pos[k]))
-
-    from ..core.model import SpringDamper
-
-    springs = [f.name for f in cm.builder.forces.values() if isinstance(f, SpringDamper)]
-    if len(springs) != len(m.sd_a):
-        raise ModelError(f"model '{cm.name}': the builder has {len(springs)} spring-dampers but "
-                         f"the compiled model {len(m.sd_a)}; compile it again")
-    for s, sname in enumerate(springs):
-        for k in range(SPRING_COILS):
-            ring = trimesh.creation.torus(major_radius=_COIL_RADIUS * L,
-                                          minor_radius=0.2 * _COIL_RADIUS * L,
-                                          major_sections=24, minor_sections=8)
-            objects.append(VisualObject(f"spring/{_part(sname)}/coil{k:02d}", ring, SPRING_COLOR))
-            bindings.append(_Binding(spring=s, fraction=(k + 0.5) / SPRING_COILS))
-
-    # Ground and axes, sized from the reference configuration.
-    lo = np.full(3, np.inf)
-    hi = np.full(3, -np.inf)
-    for o, bnd in zip(objects, bindings):
-        if bnd is not None and bnd.spring >= 0:
-            continue  # the coils lie between points, which are drawn
-        corners = trimesh.bounds.corners(o.mesh.bounds)
-        if bnd is not None and bnd.node >= 0:
-            nodes = cm.builder.bodies[cm.body_names[bnd.body]].flex.positions
-            corners = nodes[bnd.node:bnd.node + 2] @ A0[bnd.body].T + r0[bnd.body]
-        elif bnd is not None:
-            T = _homogeneous(A0[bnd.body], r0[bnd.body]) @ bnd.local
-            corners = corners @ T[:3, :3].T + T[:3, 3]
-        lo, hi = np.minimum(lo, corners.min(axis=0)), np.maximum(hi, corners.max(axis=0))
-    objects += _ground(lo, hi, L)
-    bindings += [None, None]
-    return _Scene(objects, bindings, L, springs)
-
-
-def scene_objects(cm) -> list[VisualObject]:
-    """The visual objects of compiled model ``cm`` in their local frames (see the module
-    docstring for what is drawn and how objects are named).
-
-    Objects on bodies that move carry the body's local coordinates and get their world poses
-    from :func:`result_animation`; objects that never move (the ground, the axes, points on the
-    world, bodies welded to the world) are in world coordinates already.
-    """
-    return _build_scene(cm).objects
 
 
 # ----------------------------------------------------------------------------------------------
@@ -503,7 +110,7 @@ def _translational_coordinates(cm) -> dict[str, int]:
 
 def _deformed_nodes(cm, b: int, q: np.ndarray, r: np.ndarray, A: np.ndarray) -> np.ndarray:
     """World positions (F, N, 3) of flexible body b's nodes: r_b + A_b·(s_k + Φ_k·η)."""
-    fb = cm.builder.bodies[cm.body_names[b]].flex
+    fb = cm.flexible[cm.body_names[b]]
     eq, ne = int(cm.arrays.body_eq[b]), int(cm.arrays.body_ne[b])
     eta = q[:, eq:eq + ne]  # (F, ne)
     u = fb.positions[None, :, :] + np.einsum("kai,fi->fka", fb.phi, eta)
@@ -559,12 +166,12 @@ def auto_scale(cm, result, fraction: float = 0.2) -> float:
     L = _build_scene_size(cm)
     if excursion <= 0.0 or excursion >= 0.05 * L:
         return 1.0
-    return max(1.0, _nice_floor(fraction * L / excursion))
+    return max(1.0, nice_floor(fraction * L / excursion))
 
 
 def _build_scene_size(cm) -> float:
-    r0, A0 = _rest_kinematics(cm)
-    return _model_size(cm, r0, A0)
+    r0, A0 = rest_poses(cm)
+    return model_size(cm, r0, A0)
 
 
 def _check_result(cm, result) -> None:
@@ -640,7 +247,7 @@ def _trace_paths(cm, traces: Mapping[str, str], r: np.ndarray, A: np.ndarray
             else:
                 rel = np.einsum("fji,fj->fi", A[:, rb], r[:, b] - r[:, rb])
                 path = r[0, rb] + rel @ A[0, rb].T
-        out[f"{_part(body)}/{ref if ref in _TRACE_KINDS else _part(ref)}"] = path
+        out[f"{path_part(body)}/{ref if ref in _TRACE_KINDS else path_part(ref)}"] = path
     return out
 
 
@@ -651,14 +258,14 @@ def _auto_traces(cm) -> dict[str, str]:
     return {cm.body_names[b]: "world" for b in range(m.nb) if m.mass[b] > 0.0 and moves[b]}
 
 
-def _animation(cm, scene: _Scene, result, frames: np.ndarray, scale, traces) -> Animation:
+def _animation(cm, scene: Scene, result, frames: np.ndarray, scale, traces) -> Animation:
     factors = _scale_factors(cm, scale)
     q0 = cm.q0
 
     def drawn(q: np.ndarray) -> np.ndarray:
         return q0 + factors * (q - q0)
 
-    r, A = _kinematics(cm, drawn(np.asarray(result.q, dtype=float)[frames]))
+    r, A = world_poses(cm, drawn(np.asarray(result.q, dtype=float)[frames]))
     nf = frames.size
     body_T = np.zeros((nf, cm.arrays.nb, 4, 4))
     body_T[:, :, :3, :3] = A
@@ -667,7 +274,7 @@ def _animation(cm, scene: _Scene, result, frames: np.ndarray, scale, traces) -> 
     poses: dict[str, np.ndarray] = {}
     spring_ends = None
     if scene.spring_names:
-        pts = _point_positions(cm, r, A)
+        pts = point_positions(cm, r, A)
         a, b = cm.arrays.sd_a, cm.arrays.sd_b
         spring_ends = (pts[:, a], pts[:, b])
         directions = [_align_z(_directions(pts[:, b[s]] - pts[:, a[s]]))
@@ -705,7 +312,7 @@ def _animation(cm, scene: _Scene, result, frames: np.ndarray, scale, traces) -> 
         nt = result.t.size
         if nt >= 2:
             every = _frame_indices(nt, MAX_TRACE_POINTS)
-            rt, At = _kinematics(cm, drawn(np.asarray(result.q, dtype=float)[every]))
+            rt, At = world_poses(cm, drawn(np.asarray(result.q, dtype=float)[every]))
             paths = _trace_paths(cm, traces, rt, At)
     return Animation(np.asarray(result.t, dtype=float)[frames], poses, paths)
 
@@ -746,7 +353,7 @@ def result_animation(
     """
     _check_result(cm, result)
     frames = _frame_indices(result.t.size, max_frames)
-    return _animation(cm, _build_scene(cm), result, frames, scale, traces)
+    return _animation(cm, build_scene(cm), result, frames, scale, traces)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -767,11 +374,11 @@ def _prepare_view(cm, result, scale, speed, max_fps, traces):
         scale = auto_scale(cm, result)
     if traces == "auto":
         traces = _auto_traces(cm)
-    scene = _build_scene(cm)
+    scene = build_scene(cm)
     keys = keyframe_indices(result.t, speed=speed, max_fps=max_fps)
     anim = _animation(cm, scene, result, keys.indices, scale, traces)
     # The ground goes below the lowest point reached in the animation.
-    ground = _ground(*_animated_bounds(scene.objects, anim), scene.size)
+    ground = ground_objects(*_animated_bounds(scene.objects, anim), scene.size)
     objects = [o for o in scene.objects if o.name not in ("ground", "axes")] + ground
     if isinstance(scale, Mapping):
         text = " — displacements magnified (" + ", ".join(
@@ -838,13 +445,13 @@ def add_mesh_body(
 ):
     """Add a rigid body whose mass, mass centre and inertia are those of a homogeneous solid.
 
-    The mesh (a ``trimesh.Trimesh``, or an STL/OBJ file read by :func:`mbs.geometry.load_mesh`)
+    The mesh (a ``trimesh.Trimesh``, or an STL/OBJ file read by :func:`mbs.viz.geometry.load_mesh`)
     is in the body frame [m] and must be closed (watertight); ``density`` is in kg/m³. The mass
-    properties are exact for the polyhedron (:func:`mbs.geometry.mass_properties`). The mesh
+    properties are exact for the polyhedron (:func:`mbs.viz.geometry.mass_properties`). The mesh
     becomes the body's visual. ``add_body_kwargs`` go to :meth:`mbs.Model.add_body` (``parent``,
     ``joint``, ``at``, ``orientation``); ``mass``, ``com`` and ``inertia`` come from the mesh.
 
-    Returns the new :class:`mbs.model.Body`.
+    Returns the new :class:`mbs.core.elements.Body`.
     """
     taken = sorted({"mass", "com", "inertia"} & set(add_body_kwargs))
     if taken:
@@ -881,8 +488,6 @@ def mode_result(cm, shape, *, amplitude: float = 1.0, frequency: float = 1.0, cy
     the mode's true frequency. Rotational (travelling, whirling) modes show their phase.
     Quaternion coordinates are not supported in ``shape``.
     """
-    from ..solve.result import Result
-
     a = cm.arrays
     shape = np.asarray(shape, dtype=complex).ravel()
     if shape.shape != (a.nv,):
