@@ -7,10 +7,11 @@ a hub whose angle is prescribed (a reonomic coordinate, Eq. 12–13) by the smoo
 
 The beam is a modal flexible body from the beam finite elements (in-plane bending and axial
 modes). Without geometric stiffening a modal beam softens under centrifugal load and, for Ωs
-above its first bending frequency (3.79 rad/s), its tip deflection grows without bound; with the
-stiffening of the flexible-body formulation it stays small and settles after the spin-up. The
-summary holds the tip deflection in the rotating frame (axial and transverse) and the hub torque
-that the prescribed motion needs.
+above its first bending frequency ω0 = 3.79 rad/s, its tip deflection grows without bound (at
+constant Ωs as e^{λt}, λ = √(s·Ωs² − ω0²) = 4.65 rad/s at 6 rad/s, s = 0.999 the lateral share of
+the first mode's modal mass); with the stiffening of the flexible-body formulation it stays small
+and settles after the spin-up. The summary holds the tip deflection in the rotating frame (axial
+and transverse) and the hub torque that the prescribed motion needs.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import mbs
 from mbs.core.prescribed import Spinup
 from mbs.flex.fem import beam_modes
 from mbs.flex.flexible import flexible_body_from_beam
+from mbs.solve.result import write_atomic
 
 PARAMETERS = {
     "omega_s": (6.0, "rad/s", "final hub speed Ωs"),
@@ -103,12 +105,10 @@ def summary(result: mbs.Result, params: dict, scenario: str | None = None) -> di
 
 def plots(result: mbs.Result, params: dict, scenario: str | None, outdir) -> list:
     """Tip deflection (transverse and axial, rotating frame) and hub speed against time."""
-    import matplotlib
+    import matplotlib  # optional dependency (the plot extra)
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from mbs.solve.result import write_atomic
 
     tip = tip_deflection(result, params)
     fig, axs = plt.subplots(3, 1, figsize=(8, 8), sharex=True, constrained_layout=True)

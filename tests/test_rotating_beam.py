@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from mbs.models import rotating_beam as rb
 
 import mbs
+from mbs.models import rotating_beam as rb
 
 
 def run(omega_s, stiffening, t_end=20.0):
@@ -33,10 +33,24 @@ def test_spinup_with_stiffening_stays_bounded_and_settles():
 
 
 def test_spinup_without_stiffening_diverges():
+    """Without geometric stiffening nothing resists the centrifugal force ρA·Ω²·v on the
+    in-plane lag v, so the first bending mode's stiffness in the rotating frame is
+    ω0² − s·Ω² (ω0 = 3.7915 rad/s; s = Σ m_k·φ_k,y² = 0.99903, the share of the mode's unit
+    modal mass in lateral translation: the nodes' rotary inertia, which takes the rest, feels no
+    centrifugal force). At Ωs = 6 rad/s > ω0 that is negative: once the spin-up is over (T = 15 s)
+    the lag grows as e^{λt}, λ = √(s·Ωs² − ω0²) = 4.6464 rad/s, with no bound. The adaptive
+    integrator follows the growth (the run succeeds and stays finite, |tip| ≈ 10²¹ m at 20 s),
+    so the divergence is asserted as that growth rate, over two successive windows."""
     r, p = run(6.0, 0.0)
-    tip = rb.tip_deflection(r, p)[:, 1]
-    # Ωs = 6 rad/s exceeds ω0 = 3.79 rad/s: the unstiffened modal beam has no restoring force
-    assert np.abs(tip[-1]) > 100.0 or not r.success
+    assert r.success and r.t[-1] == 20.0
+    tip = np.abs(rb.tip_deflection(r, p)[:, 1])
+    assert np.all(np.isfinite(tip))
+    lam = np.sqrt(0.99903 * 6.0**2 - 3.7915**2)
+    for t_a, t_b in ((16.0, 18.0), (18.0, 20.0)):
+        a, b = np.searchsorted(r.t, [t_a, t_b])
+        rate = np.log(tip[b] / tip[a]) / (r.t[b] - r.t[a])
+        assert abs(rate / lam - 1) < 1e-4, (t_a, t_b, rate, lam)
+    assert tip[-1] > 1e20  # ≈ 10²¹ m: the lag of 8·10¹⁰ m at T grown by e^{λ·5 s}
 
 
 def test_hub_torque_is_the_inverse_dynamics_of_the_spinup():

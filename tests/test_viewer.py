@@ -29,6 +29,7 @@ from scipy.spatial.transform import Rotation
 
 from mbs.viz import geometry as g
 from mbs.viz import viewer as v
+from mbs.viz.html_export import _static_visualizer
 
 # The system browser (Debian's `chromium` package); MBS_CHROMIUM overrides.
 CHROMIUM = os.environ.get("MBS_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
@@ -147,7 +148,7 @@ def test_visual_object_and_animation_validate() -> None:
 def test_scene_names_are_checked() -> None:
     box = g.box([1.0, 1.0, 1.0])
     anim = v.Animation(np.arange(2.0), {"tower": np.tile(np.eye(4), (2, 1, 1))})
-    vis = v._static_visualizer("t")
+    vis = _static_visualizer("t")
     with pytest.raises(ValueError, match=r"unknown object\(s\) \['tower'\].*valid names"):
         v.animation_to_meshcat(vis, [v.VisualObject("mast", box)], anim)
     with pytest.raises(ValueError, match="parent path"):
@@ -248,7 +249,7 @@ def test_failed_export_keeps_previous_file(tmp_path, monkeypatch) -> None:
     def broken_replace(src, dst):
         raise OSError("disk full")
 
-    monkeypatch.setattr(v.os, "replace", broken_replace)
+    monkeypatch.setattr(os, "replace", broken_replace)
     with pytest.raises(OSError, match="disk full"):
         v.export_html(objects, anim, path)
     assert path.read_text() == "previous"

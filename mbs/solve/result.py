@@ -4,46 +4,14 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..base.files import json_default, write_atomic, write_json_atomic
 
-def write_atomic(path: str | os.PathLike, write) -> Path:
-    """Write a file by ``write(fileobj)`` into a temporary file beside ``path``, then rename it
-    over ``path``: an interrupted write never leaves a half-written file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would hide results from other users
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
-
-
-def write_json_atomic(path: str | os.PathLike, data) -> Path:
-    text = json.dumps(data, indent=2, sort_keys=False, default=_json_default) + "\n"
-    return write_atomic(path, lambda f: f.write(text.encode()))
-
-
-def _json_default(x):
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    raise TypeError(f"not JSON serializable: {type(x).__name__}")
+__all__ = ["Result", "write_atomic", "write_json_atomic"]
 
 
 @dataclass
@@ -114,7 +82,7 @@ class Result:
             "nfev": self.nfev, "nsteps": self.nsteps, "nrejected": self.nrejected,
             "wall_time": self.wall_time,
         }
-        arrays["meta"] = np.array(json.dumps(info, default=_json_default))
+        arrays["meta"] = np.array(json.dumps(info, default=json_default))
         return write_atomic(path, lambda f: np.savez_compressed(f, **arrays))
 
     @classmethod
