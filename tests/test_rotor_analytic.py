@@ -17,9 +17,11 @@ import math
 
 import numpy as np
 import pytest
-from mbs.models.rotor_column import equations as ra
 from scipy.integrate import quad, solve_ivp
 from scipy.linalg import eigh
+
+from mbs.flex.fem import tube_section
+from mbs.models.rotor_column import equations as ra
 
 P0 = ra.rotor_params()
 MD0 = ra.modal_data(P0)
@@ -32,7 +34,8 @@ MD0 = ra.modal_data(P0)
 
 def test_tube_section_matches_checked_values():
     # Checked values A = 0.12441 m², I = 0.060972 m⁴, column mass 20 154 kg (5 digits quoted).
-    A, I = ra.tube_section(2.0, 1.96)
+    sec = tube_section(2.0, 1.96, E=2.1e11, rho=8100.0)
+    A, I = sec.A, sec.I
     assert A == pytest.approx(0.12441, rel=5e-5)
     assert I == pytest.approx(0.060972, rel=1e-5)
     assert 8100 * A * 20 == pytest.approx(20154, rel=5e-5)
@@ -70,7 +73,8 @@ def test_column_frequencies_eq1_with_square():
     # Checked: 31.33 and 196.4 rad/s (E = 2.1e11); the printed 31.44 follows from the printed,
     # rounded m0 = 1.0e3 kg/m: 31.45, agreeing to 0.04 %; tolerance 0.05 % (the paper's own
     # intermediate rounding is not known; a different reading of m0 would be off by > 0.3 %).
-    A, I = ra.tube_section(2.0, 1.96)
+    sec = tube_section(2.0, 1.96, E=2.1e11, rho=8100.0)
+    A, I = sec.A, sec.I
     w = ra.column_frequencies(2.1e11, I, 8100 * A, 20.0)
     assert w[0] == pytest.approx(31.33, abs=0.005)
     assert w[1] == pytest.approx(196.4, abs=0.05)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from mbs.models import rotor_column as rc
 from scipy.integrate import solve_ivp
 
 import mbs
 from mbs.core.entry import evaluate
+from mbs.models import rotor_column as rc
 
 
 def test_engine_terms_equal_hand_coded_eq3(rng):

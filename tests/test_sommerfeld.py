@@ -1,5 +1,5 @@
 """The Sommerfeld effect in the time domain: engine run-ups and quasi-static drive sweeps of
-``rotor_column`` against the exact analysis of ``mbs.rotor_analytic`` (an independent method:
+``rotor_column`` against the exact analysis of ``rotor_column.equations`` (an independent method:
 averaging over a revolution, closed-form steady state), plus the measuring tools on synthetic
 signals with known answers."""
 
@@ -9,10 +9,10 @@ import math
 
 import numpy as np
 import pytest
-from mbs.models.rotor_column import equations as ra
-from mbs.models.rotor_column import sommerfeld as sf
 
 import mbs
+from mbs.models.rotor_column import equations as ra
+from mbs.models.rotor_column import sommerfeld as sf
 
 # Run-up length [s]: the slowest regime checked (e = 0.002 m, τ = 1.7, relaxation time
 # J_C/(k_d + 2 k_c Ω*) = 2.9 s) is within 1e-4 of its end after 30 s.

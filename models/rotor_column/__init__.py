@@ -15,6 +15,10 @@ Built from the engine's primitives, not by typing Eq. 3:
 Its potential is V = ½c1·q1² + ½c2·[(q2 − q1 − e·cos q4)² + (q3 − e·sin q4)²], whose Lagrange
 equations are Eq. 3 with ξ = η = 0 (see ``eq3_rhs``). Parameters carry the corrected values of
 the paper's data (notably c2 = 4e5 N/m, not the printed 0.4e4). Gravity is left out, as in Eq. 3.
+
+``PARAMETERS`` and the rule each parameter must meet are defined once, in ``parameters`` (read
+also by the analytical model, ``equations``); ``SUMMARY_KEYS`` names the figures of
+:func:`summary` that a sweep reports by default.
 """
 
 from __future__ import annotations
@@ -22,23 +26,19 @@ from __future__ import annotations
 import numpy as np
 
 import mbs
+from mbs.base.files import write_atomic
+from mbs.core.prescribed import HarmonicPulse
+from mbs.excitation.ground import add_ground_motion
+from mbs.viz import geometry
 
-PARAMETERS = {
-    "m1": (12000.0, "kg", "stator mass: reduced column mass m_r plus gondola m*"),
-    "m2": (1600.0, "kg", "rotor mass"),
-    "c1": (9.6e6, "N/m", "column bending stiffness at the top"),
-    "c2": (4.0e5, "N/m", "lateral shaft stiffness (printed 0.4e4 is a misprint)"),
-    "b1": (10e3, "N·s/m", "column damping"),
-    "b2": (11e3, "N·s/m", "rotor damping along X (absolute)"),
-    "b3": (11e3, "N·s/m", "rotor damping along Y (absolute)"),
-    "J_C": (100.0, "kg·m²", "rotor polar moment of inertia"),
-    "e": (0.002, "m", "rotor eccentricity"),
-    "tau": (1.7, "-", "drive level: M0 = 300·tau N·m"),
-    "k_d": (12.0, "N·m·s", "slope of the driving torque M_d = M0 − k_d·Ω"),
-    "k_c": (0.5, "N·m·s²", "resistance M_c = k_c·Ω²"),
-    "omega0": (0.0, "rad/s", "initial rotor speed"),
-    "quake_start": (0.0, "s", "start of the earthquake scenario's ground motion"),
-}
+from . import equations
+from .column import column_figures
+from .parameters import M0_PER_TAU, PARAMETERS, SHARED_KEYS
+from .parameters import check_model_params as _check
+
+__all__ = ["COORDS", "PARAMETERS", "SCENARIOS", "SUMMARY_KEYS", "analytic", "build", "eq3_rhs",
+           "eq3_terms", "format_analytic", "omega1", "plots", "prepare", "summary"]
+
 
 SCENARIOS = {
     "runup": {
@@ -62,21 +62,9 @@ SCENARIOS = {
 
 COORDS = ("q1", "q2", "q3", "q4")
 
-
-def _check(params: dict) -> dict:
-    p = {k: v[0] for k, v in PARAMETERS.items()}
-    for k, v in params.items():
-        if k not in PARAMETERS:
-            raise mbs.ModelError(f"rotor_column: unknown parameter {k!r}. "
-                                 f"Valid parameters: {list(PARAMETERS)}")
-        p[k] = float(v)
-    for k in ("m1", "m2", "J_C"):
-        if not p[k] > 0:
-            raise mbs.ModelError(f"rotor_column: parameter {k} must be > 0, got {p[k]}")
-    for k in ("c1", "c2", "b1", "b2", "b3", "e"):
-        if p[k] < 0:
-            raise mbs.ModelError(f"rotor_column: parameter {k} must be ≥ 0, got {p[k]}")
-    return p
+#: Summary figures (keys of :func:`summary`) that a parameter sweep reports by default: the
+#: first is the figure plotted over the grid, the second the flag that marks a grid point.
+SUMMARY_KEYS = ("omega_final", "captured")
 
 
 def build(**params) -> mbs.Model:
@@ -101,15 +89,13 @@ def build(**params) -> mbs.Model:
     m.add_coordinate_spring("column", "q1", stiffness=p["c1"], damping=p["b1"])
     m.add_coordinate_spring("damper_x", "q2", damping=p["b2"])
     m.add_coordinate_spring("damper_y", "q3", damping=p["b3"])
-    m.add_coordinate_force("drive", "q4", (300.0 * p["tau"], -p["k_d"], -p["k_c"]))
+    m.add_coordinate_force("drive", "q4", (M0_PER_TAU * p["tau"], -p["k_d"], -p["k_c"]))
     _add_visuals(m)
     return m
 
 
 def _add_visuals(m: mbs.Model) -> None:
     """Stator block on a stub of the column, the rotor disc (generated) with its hub."""
-    from mbs.viz import geometry
-
     def below(z):
         t = np.eye(4)
         t[2, 3] = z
@@ -135,9 +121,6 @@ def prepare(model: mbs.Model, scenario: str, params: dict) -> None:
     through the inertia of every body (M_FP·q̈_P of Eq. 13), i.e. as −m·ξ'' on each mass.
     """
     if scenario == "earthquake":
-        from mbs.core.prescribed import HarmonicPulse
-        from mbs.excitation.ground import add_ground_motion
-
         g = 9.81
         add_ground_motion(model, x=HarmonicPulse(0.2 * g * np.pi, np.pi,
                                                  float(params["quake_start"]), 5.0))
@@ -159,7 +142,7 @@ def eq3_terms(q: np.ndarray, qd: np.ndarray, params: dict | None = None):
         -(c1 + c2) * q1 - p["b1"] * d1 + c2 * q2 - c2 * e * np.cos(q4),
         c2 * q1 - c2 * q2 - p["b2"] * d2 + c2 * e * np.cos(q4),
         -c2 * q3 - p["b3"] * d3 + c2 * e * np.sin(q4),
-        300.0 * p["tau"] - p["k_d"] * om - p["k_c"] * om**2
+        M0_PER_TAU * p["tau"] - p["k_d"] * om - p["k_c"] * om**2
         - c2 * e * (q2 - q1) * np.sin(q4) + c2 * e * q3 * np.cos(q4),
     ])
     return M, np.zeros(4), S
@@ -172,7 +155,7 @@ def eq3_rhs(params: dict | None = None):
     m1, m2, J = p["m1"], p["m2"], p["J_C"]
     c1, c2, e = p["c1"], p["c2"], p["e"]
     b1, b2, b3 = p["b1"], p["b2"], p["b3"]
-    M0, kd, kc = 300.0 * p["tau"], p["k_d"], p["k_c"]
+    M0, kd, kc = M0_PER_TAU * p["tau"], p["k_d"], p["k_c"]
 
     def f(t, y):
         q1, q2, q3, q4, d1, d2, d3, om = y
@@ -218,12 +201,11 @@ def summary(result: mbs.Result, params: dict, scenario: str | None = None) -> di
 
 def plots(result: mbs.Result, params: dict, scenario: str | None, outdir) -> list:
     """Ω(t), and q1, q2, q3 against Ω (Fig. 5 style); PNG files in ``outdir``."""
-    import matplotlib
+    import matplotlib  # optional dependency (the plot extra)
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mbs.solve.result import write_atomic
 
     om = result.coord("q4", 1)
     w1 = omega1(params)
@@ -245,14 +227,10 @@ def plots(result: mbs.Result, params: dict, scenario: str | None, outdir) -> lis
 
 
 def analytic(params: dict) -> dict:
-    """The paper's analytical results for these parameters (``mbs.rotor_analytic.analyze``):
+    """The paper's analytical results for these parameters (:func:`equations.analyze`):
     spectrum, modal vectors, amplitudes, stationary regimes, stability and jump points."""
-    from mbs.models.rotor_column import equations as rotor_analytic
-    from mbs.models.rotor_column.column import column_figures
-
-    keys = ("m1", "m2", "c1", "c2", "b1", "b2", "b3", "J_C", "e", "tau", "k_d", "k_c")
-    res = rotor_analytic.analyze({k: float(params[k]) for k in keys if k in params})
-    # the column as a beam finite-element model (mbs.fem, 40 elements, lumped mass)
+    res = equations.analyze({k: float(params[k]) for k in SHARED_KEYS if k in params})
+    # the column as a beam finite-element model (mbs.flex.fem, 40 elements, lumped mass)
     fe = column_figures()
     res["omega_col"]["fe"] = [fe["omega_col1_fe"], fe["omega_col2_fe"]]
     res["m_r"]["fe"] = fe["m_r_fe"]
@@ -261,9 +239,7 @@ def analytic(params: dict) -> dict:
 
 def format_analytic(result: dict) -> str:
     """Human-readable text of :func:`analytic`."""
-    from mbs.models.rotor_column import equations as rotor_analytic
-
-    text = rotor_analytic.format_report(result)
+    text = equations.format_report(result)
     if "fe" in result.get("omega_col", {}):
         w = result["omega_col"]["fe"]
         text += (f"\nColumn as beam finite elements (mbs.fem, 40 elements): omega_col = "

@@ -11,29 +11,26 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mbs.flex.fem import (
-    ModalBeam,
-    _finite_scalar,
-    _positive_int,
-    beam_fe,
-    modal_reduction,
-    tube_section,
-)
+from mbs.flex.fem import ModalBeam, beam_fe, modal_reduction, tube_section
+from mbs.flex.inputs import _finite_scalar, _positive_int
 
-#: Column data of the paper (SI): height [m], outer and inner diameter [m], density [kg/m³],
-#: Young's modulus [Pa] (not printed; steel), stator and rotor masses [kg].
+from .parameters import PAPER_DATA, PARAMETERS, PRINTED
+
+#: Column data of the paper (SI), from ``parameters``: height [m], outer and inner diameter [m],
+#: density [kg/m³], Young's modulus [Pa] (not printed; steel), stator and rotor masses [kg].
 PAPER_COLUMN = {
-    "length": 20.0,
-    "D_outer": 2.0,
-    "D_inner": 1.96,
-    "rho": 8100.0,
-    "E": 2.1e11,
-    "stator_mass": 2300.0,
-    "rotor_mass": 1600.0,
+    "length": PAPER_DATA["L"][0],
+    "D_outer": PAPER_DATA["D0"][0],
+    "D_inner": PAPER_DATA["D1"][0],
+    "rho": PAPER_DATA["rho"][0],
+    "E": PAPER_DATA["E"][0],
+    "stator_mass": PAPER_DATA["m_star"][0],
+    "rotor_mass": PARAMETERS["m2"][0],
 }
 #: Figures printed in the paper: first column frequency [rad/s], reduced tip mass [kg] (Eq. 2),
-#: column bending stiffness c1 [N/m].
-PAPER_PRINTED = {"omega_col1": 31.44, "m_r": 9.7e3, "c1": 9.6e6}
+#: column bending stiffness c1 [N/m] (the model's default).
+PAPER_PRINTED = {"omega_col1": PRINTED["omega_col1"], "m_r": PRINTED["m_r"],
+                 "c1": PARAMETERS["c1"][0]}
 
 
 def paper_column(n_elements: int = 40, tip_mass: float = 0.0, *,
