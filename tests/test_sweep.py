@@ -148,7 +148,6 @@ def test_cases_full_factorial_stable_ids(grid):
         cases("rotor_column", {"tau": [1.7]}, "runup", T_END)[0]["id"]
     # the id hashes the resolved parameters: "captured" sets e = 0.02 over the default
     import mbs.models.rotor_column as rc
-
     from mbs.app.registry import resolve_parameters
 
     cap = cases("rotor_column", {"tau": [1.7]}, "captured", T_END)[0]

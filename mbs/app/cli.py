@@ -6,8 +6,12 @@
     mbs view DIR_OR_RESULT [--html FILE] [--scale S] [--speed V]
     mbs sweep MODEL --grid KEY=START:STOP:N ... [--workers N] [--scheduler ADDRESS] [--out DIR]
 
-Usage errors (unknown model, scenario or parameter, a value that does not parse) print one
-line and exit with code 2; a simulation that fails exits with code 1 after writing what it has.
+MODEL is a built-in model's name (``mbs models`` lists them), a module name
+(``mypkg.my_model``) or a model file (``./my_model.py``); see :mod:`mbs.app.registry`.
+
+Usage errors (unknown model, scenario or parameter, a value that does not parse, a model
+module that raises while it is imported) print one line and exit with code 2; a simulation
+that fails exits with code 1 after writing what it has.
 """
 
 from __future__ import annotations
@@ -17,9 +21,16 @@ import json
 import sys
 import time
 from pathlib import Path
+from types import ModuleType
+
+import numpy as np
 
 from ..base.errors import ModelError
+from ..base.files import write_json_atomic
+from ..excitation.ground import base_loads
 from ..solve.simulate import METHODS
+from .registry import ModelLoadError, list_models, load_model, model_label, resolve_parameters
+from .runner import run_scenario
 from .sweep import add_sweep_parser, cmd_sweep
 from .usage import EXIT_FAILED, EXIT_USAGE, UsageError, parse_value
 
@@ -32,8 +43,7 @@ def _parse_sets(module, items: list[str]) -> dict:
         key, text = item.split("=", 1)
         key = key.strip()
         if key not in module.PARAMETERS:
-            model = module.__name__.split(".")[-1]
-            raise UsageError(f"unknown parameter {key!r} for model {model!r}. "
+            raise UsageError(f"unknown parameter {key!r} for model {model_label(module)!r}. "
                              f"Valid parameters: {', '.join(module.PARAMETERS)}")
         default = module.PARAMETERS[key][0]
         value = parse_value(text)
@@ -44,19 +54,16 @@ def _parse_sets(module, items: list[str]) -> dict:
     return out
 
 
-def _load(name: str):
-    from .registry import list_models, load_model
-
+def _load(name: str) -> ModuleType:
+    """The model ``name`` (see :func:`mbs.app.registry.load_model`); an unknown model or one
+    that raises at import is a usage error."""
     try:
         return load_model(name)
-    except KeyError:
-        raise UsageError(f"unknown model {name!r}. Valid models: "
-                         f"{', '.join(list_models())}") from None
+    except ModelLoadError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def cmd_models(args) -> int:
-    from .registry import list_models, load_model
-
     for name in list_models():
         mod = load_model(name)
         doc = (mod.__doc__ or "").strip().splitlines()[0] if mod.__doc__ else ""
@@ -67,14 +74,8 @@ def cmd_models(args) -> int:
 
 
 def cmd_run(args) -> int:
-    import numpy as np
-
-    from ..solve.result import write_json_atomic
-    from .registry import resolve_parameters
-    from .sweep import run_scenario
-
     module = _load(args.model)
-    model_name = args.model.split(".")[-1]
+    model_name = model_label(module)
     scenario = args.scenario or next(iter(module.SCENARIOS))
     if scenario not in module.SCENARIOS:
         raise UsageError(f"unknown scenario {scenario!r} for model {model_name!r}. "
@@ -95,8 +96,6 @@ def cmd_run(args) -> int:
     for k, name in enumerate(result.reaction_names):
         reactions[name] = float(np.nanmax(np.abs(result.reactions[:, k])))
     if any(n.startswith("ground_") for n in cm.body_names) and result.t.size > 1:
-        from ..excitation.ground import base_loads
-
         loads = base_loads(cm, result)
         figures = {**figures,
                    "peak_base_shear": np.abs(loads["shear"]).max(axis=0).tolist(),
@@ -112,13 +111,15 @@ def cmd_run(args) -> int:
     files = ["result.npz", "summary.json"]
     if not args.no_plots and hasattr(module, "plots") and result.t.size > 1:
         try:
-            import matplotlib  # noqa: F401
+            import matplotlib  # noqa: F401 (optional dependency)
         except ImportError:
             print("mbs: matplotlib is not installed; skipping plots "
                   "(pip install 'mbs[plot]')", file=sys.stderr)
         else:
             files += [Path(p).name for p in module.plots(result, params, scenario, out)]
     if not args.no_viewer:
+        # Imported here: the scene (trimesh, meshcat) adds 0.3-0.45 s to the 1.0-1.4 s of
+        # `mbs --help` (measured with python -X importtime); without it, no page is written.
         try:
             from ..viz.scene import export_result_html
         except ImportError:
@@ -137,8 +138,6 @@ def cmd_run(args) -> int:
 
 
 def cmd_analytic(args) -> int:
-    from .registry import resolve_parameters
-
     module = _load(args.model)
     if not hasattr(module, "analytic"):
         raise UsageError(f"model {args.model!r} has no analytical model")
@@ -154,7 +153,7 @@ def cmd_analytic(args) -> int:
 
 
 def cmd_view(args) -> int:
-    try:
+    try:  # imported here: the viewer imports the scene (see cmd_run)
         from .view import view_command
     except ImportError:
         raise UsageError("the viewer is not available in this installation") from None
@@ -166,7 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("models", help="list the models and their scenarios")
     r = sub.add_parser("run", help="simulate a model scenario and write its outputs")
-    r.add_argument("model")
+    r.add_argument("model", help="a model name, a module name or a model file (.py)")
     r.add_argument("--scenario")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--t-end", type=float)
@@ -176,7 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--no-plots", action="store_true")
     r.add_argument("--no-viewer", action="store_true")
     a = sub.add_parser("analytic", help="analytical results of a model")
-    a.add_argument("model")
+    a.add_argument("model", help="a model name, a module name or a model file (.py)")
     a.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     a.add_argument("--json", action="store_true")
     v = sub.add_parser("view", help="play a result in the browser (meshcat)")

@@ -1,8 +1,6 @@
-"""Find model definitions by name.
+"""Find model definitions: by name, by module name, or by file path.
 
-A model module (in the ``mbs.models`` package, installed from the repository's ``models/``
-folder, or any importable module given by dotted path)
-exposes:
+A model is a module that exposes:
 
 - ``PARAMETERS``: name → (default, unit, description)
 - ``SCENARIOS``: name → dict with ``description``, ``t_end`` [s], optional ``params``
@@ -10,20 +8,78 @@ exposes:
 - ``build(**params) -> mbs.Model``
 - optional hooks: ``prepare(model, scenario, params)`` (e.g. prescribe ground motion),
   ``summary(result, params, scenario) -> dict`` (key figures),
-  ``plots(result, params, scenario, outdir) -> list[path]``, ``analytic(params) -> dict``.
+  ``plots(result, params, scenario, outdir) -> list[path]``, ``analytic(params) -> dict``
+- optional ``SUMMARY_KEYS``: a tuple of summary keys; the first names the numeric figure that
+  a sweep maps by default (``mbs sweep`` without ``--figure``), the second a boolean figure
+  that the map marks with a cross (e.g. ``("omega_final", "captured")``). Without it a sweep
+  maps the first numeric figure of the summary and marks nothing.
+
+:func:`load_model` takes three spellings of a model:
+
+- a plain name ("rotor_column"): a module of the built-in models, the package ``mbs.models``
+  (installed from the repository's ``models/`` folder, so that a user's own ``models``
+  package does not hide it);
+- a dotted module name ("mypkg.my_model"): any importable module;
+- a file path ("./my_model.py", any text ending in ``.py`` or containing a path separator):
+  the file is executed as a module of its own, registered in ``sys.modules`` under a name made
+  from its resolved path (see :func:`model_source`), without touching ``sys.path``.
+
+A name that finds no module raises :class:`UnknownModelError` (a ``KeyError``); a module that
+is found but raises while it is imported (a syntax error, an exception at import, a missing
+dependency) raises :class:`ModelImportError` (an ``ImportError``) naming the file, the line
+and the exception.
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib
+import importlib.util
+import os
 import pkgutil
+import re
+import sys
+import traceback
+from pathlib import Path
 from types import ModuleType
 
 MODEL_PACKAGE = "mbs.models"
+# Prefix of the ``sys.modules`` name of a model loaded from a file.
+_FILE_MODULE_PREFIX = "_mbs_model_file_"
+
+
+class ModelLoadError(Exception):
+    """A model could not be loaded; the message is one line."""
+
+
+class UnknownModelError(ModelLoadError, KeyError):
+    """No model goes by this name (its message lists the built-in models)."""
+
+    def __init__(self, name: str, reason: str = ""):
+        super().__init__(name)
+        self.name, self.reason = name, reason
+
+    def __str__(self) -> str:
+        why = f": {self.reason}" if self.reason else ""
+        return f"unknown model {self.name!r}{why}. Valid models: {', '.join(list_models())}"
+
+
+class ModelImportError(ModelLoadError, ImportError):
+    """A model module was found, but importing it raised."""
+
+
+def is_model_path(name: str) -> bool:
+    """Whether ``name`` spells a model file (ends in ``.py`` or has a path separator)."""
+    seps = [s for s in (os.sep, os.altsep, "/") if s]
+    return name.endswith(".py") or any(s in name for s in seps)
+
+
+def _is_model(module: ModuleType) -> bool:
+    return hasattr(module, "build") and hasattr(module, "SCENARIOS")
 
 
 def list_models() -> list[str]:
-    """Names of the modules in the ``models`` package that define a model."""
+    """Names of the modules in the built-in ``mbs.models`` package that define a model."""
     try:
         pkg = importlib.import_module(MODEL_PACKAGE)
     except ImportError:
@@ -32,23 +88,107 @@ def list_models() -> list[str]:
     for info in pkgutil.iter_modules(pkg.__path__):
         if info.name.startswith("_"):
             continue
-        mod = importlib.import_module(f"{MODEL_PACKAGE}.{info.name}")
-        if hasattr(mod, "build") and hasattr(mod, "SCENARIOS"):
+        if _is_model(importlib.import_module(f"{MODEL_PACKAGE}.{info.name}")):
             names.append(info.name)
     return sorted(names)
 
 
+def _failure(name: str, exc: Exception) -> ModelImportError:
+    """The one-line error of a model module that raised while it was imported: the file and
+    line of the model's own statement that raised (of the bad text, for a syntax error)."""
+    if isinstance(exc, SyntaxError) and exc.filename:
+        file, line, what = exc.filename, exc.lineno, f"{type(exc).__name__}: {exc.msg}"
+    else:
+        machinery = {os.path.realpath(__file__), os.path.realpath(importlib.__file__)}
+        frames = [f for f in traceback.extract_tb(exc.__traceback__)
+                  if not f.filename.startswith("<frozen")
+                  and os.path.realpath(f.filename) not in machinery]
+        file, line = (frames[0].filename, frames[0].lineno) if frames else ("?", "?")
+        what = f"{type(exc).__name__}: {exc}"
+    what = " ".join(what.split())
+    return ModelImportError(f"cannot import model {name!r}: {file}, line {line}: {what}",
+                            name=name, path=str(file))
+
+
+def _import(module_name: str, name: str) -> ModuleType:
+    """Import ``module_name`` (the model ``name``); a module that is not there is unknown."""
+    try:
+        return importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        missing = exc.name or ""
+        if missing and (module_name == missing or module_name.startswith(missing + ".")):
+            raise UnknownModelError(name, f"no module named {missing!r}") from None
+        raise _failure(name, exc) from exc
+    except Exception as exc:  # anything a module raises at import is the model's error
+        raise _failure(name, exc) from exc
+
+
+def _load_file(text: str) -> ModuleType:
+    """The model module in the file ``text``, executed once per resolved path."""
+    path = Path(text).expanduser().resolve()
+    if not path.is_file():
+        raise UnknownModelError(text, f"no such file {str(path)!r}")
+    if path.suffix != ".py":
+        raise UnknownModelError(text, f"{str(path)!r} is not a .py file")
+    digest = hashlib.sha256(str(path).encode()).hexdigest()[:12]
+    stem = re.sub(r"\W", "_", path.stem)
+    module_name = f"{_FILE_MODULE_PREFIX}{stem}_{digest}"
+    if module_name in sys.modules:
+        return sys.modules[module_name]
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[module_name] = module  # as an import does: dataclasses and pickle look it up
+    try:
+        spec.loader.exec_module(module)
+    except Exception as exc:  # anything a module raises at import is the model's error
+        del sys.modules[module_name]
+        raise _failure(text, exc) from exc
+    return module
+
+
 def load_model(name: str) -> ModuleType:
-    """The model module called ``name`` (e.g. "rotor_column", or a dotted module path)."""
-    if "." in name:
-        try:
-            return importlib.import_module(name)
-        except ImportError as exc:
-            raise KeyError(f"cannot import model module {name!r}: {exc}") from None
-    valid = list_models()
-    if name not in valid:
-        raise KeyError(f"Invalid model name {name!r}. Valid names: {valid}")
-    return importlib.import_module(f"{MODEL_PACKAGE}.{name}")
+    """The model module ``name``: a built-in model ("rotor_column"), a dotted module name
+    ("mypkg.my_model") or a file path ("./my_model.py"); see the module docstring.
+
+    Raises :class:`UnknownModelError` (a ``KeyError``) when no such module exists or it
+    defines no ``build`` and ``SCENARIOS``, and :class:`ModelImportError` (an ``ImportError``)
+    when importing it raised.
+    """
+    if is_model_path(name):
+        module = _load_file(name)
+    elif "." in name:
+        module = _import(name, name)
+    else:
+        if not name.isidentifier() or name.startswith("_") or \
+                importlib.util.find_spec(f"{MODEL_PACKAGE}.{name}") is None:
+            raise UnknownModelError(name)
+        module = _import(f"{MODEL_PACKAGE}.{name}", name)
+    if not _is_model(module):
+        raise UnknownModelError(name, f"{model_source(module)} defines no build and SCENARIOS")
+    return module
+
+
+def model_source(module: ModuleType) -> str:
+    """What :func:`load_model` takes to load ``module`` again the same way: the resolved file
+    of a model loaded from a file, else the module's name."""
+    if module.__name__.startswith(_FILE_MODULE_PREFIX):
+        return str(module.__file__)
+    return module.__name__
+
+
+def model_label(module: ModuleType) -> str:
+    """The model's short name, as ``mbs`` prints it and names output folders: the file's stem
+    for a model loaded from a file, else the last part of the module name."""
+    if module.__name__.startswith(_FILE_MODULE_PREFIX):
+        return Path(module.__file__).stem
+    return module.__name__.rsplit(".", 1)[-1]
+
+
+def summary_keys(module: ModuleType) -> tuple[str | None, str | None]:
+    """The model's ``SUMMARY_KEYS``: (figure a sweep maps by default, boolean figure it marks);
+    None for what the model does not name."""
+    keys = tuple(getattr(module, "SUMMARY_KEYS", ()) or ())
+    return (keys[0] if keys else None), (keys[1] if len(keys) > 1 else None)
 
 
 def resolve_parameters(module: ModuleType, overrides: dict, scenario: str | None = None) -> dict:

@@ -16,8 +16,9 @@ on a ``dask.distributed`` cluster given by its scheduler address or a ``distribu
 A case that raises, or whose simulation fails, is recorded with its error message; it never
 stops the sweep.
 
-The shared path from a scenario to a simulated result, :func:`run_scenario`, is the one that
-``mbs run`` uses too.
+Every case goes through :func:`mbs.app.runner.run_scenario`, the path from a scenario to a
+simulated result that ``mbs run`` takes too (importable from here as well). The map plots the
+figure that the model's ``SUMMARY_KEYS`` names (see :mod:`mbs.app.registry`).
 """
 
 from __future__ import annotations
@@ -41,8 +42,17 @@ from types import ModuleType
 
 import numpy as np
 
-from ..solve.result import write_atomic
-from .registry import load_model, resolve_parameters
+from ..base.files import write_atomic
+from .registry import (
+    MODEL_PACKAGE,
+    ModelLoadError,
+    load_model,
+    model_label,
+    model_source,
+    resolve_parameters,
+    summary_keys,
+)
+from .runner import end_time, run_scenario, scenario_name
 from .usage import EXIT_FAILED, UsageError, parse_value
 
 #: The file of finished cases (one JSON record per line) inside a sweep's output directory.
@@ -51,10 +61,6 @@ CASES_FILE = "cases.jsonl"
 TABLE_FILE = "sweep.csv"
 #: The map plot of one key figure over the grid.
 PLOT_FILE = "sweep.png"
-#: The figure plotted when none is named and the model reports it.
-DEFAULT_FIGURE = "omega_final"
-#: The boolean figure marked on the map plot when the model reports it.
-DEFAULT_MARK = "captured"
 
 #: Case status values: the end was reached; the simulation stopped early (non-finite state,
 #: singular mass matrix, too many steps); it was interrupted (never stored, so it runs again on
@@ -134,6 +140,16 @@ def _module(model: str | ModuleType) -> ModuleType:
     return load_model(model) if isinstance(model, str) else model
 
 
+def _id_name(module: ModuleType) -> str:
+    """The model's name in its case ids: how it is loaded (:func:`model_source`), except that
+    a built-in model keeps the name ``models.NAME`` it had before it was installed as
+    ``mbs.models.NAME``, so that the sweep directories written then still resume."""
+    source = model_source(module)
+    if source.startswith(MODEL_PACKAGE + "."):
+        return source.split(".", 1)[1]
+    return source
+
+
 def _canonical(value):
     """A value as it enters the case id and the records: floats for numbers, text otherwise."""
     if isinstance(value, (bool, np.bool_)):
@@ -146,7 +162,8 @@ def _canonical(value):
 
 
 def case_id(model_name: str, scenario: str, params: Mapping, t_end: float) -> str:
-    """The stable id of a case: 16 hex digits of the SHA-256 of the model module's name, the
+    """The stable id of a case: 16 hex digits of the SHA-256 of the model's name (the module
+    name, ``models.NAME`` for a built-in model, the resolved path for a model file), the
     scenario, the resolved parameters (numbers as floats) and the end time [s]."""
     key = {
         "model": model_name, "scenario": scenario, "t_end": float(t_end),
@@ -156,35 +173,20 @@ def case_id(model_name: str, scenario: str, params: Mapping, t_end: float) -> st
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _scenario_name(module: ModuleType, scenario: str | None) -> str:
-    if scenario is None:
-        return next(iter(module.SCENARIOS))
-    if scenario not in module.SCENARIOS:
-        raise KeyError(f"Invalid scenario {scenario!r}. Valid scenarios: "
-                       f"{list(module.SCENARIOS)}")
-    return scenario
-
-
-def _end_time(module: ModuleType, scenario: str, t_end: float | None) -> float:
-    t = float(module.SCENARIOS[scenario]["t_end"] if t_end is None else t_end)
-    if not t > 0:
-        raise ValueError(f"t_end must be > 0 s, got {t}")
-    return t
-
-
 def cases(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str | None = None,
           t_end: float | None = None) -> list[dict]:
     """The full-factorial cases of ``grid`` for ``model`` (a name or module), last key fastest.
 
     Each case is a dict with ``index`` (its place in the sweep), ``id`` (see :func:`case_id`),
-    ``model`` (the module's name), ``scenario`` (default: the model's first), ``t_end`` [s]
-    (default: the scenario's) and ``params`` (the grid values of this case). Raises
-    ``KeyError`` for an unknown scenario and ``ValueError`` for an unknown parameter, an empty
-    or non 1-D list of values, or two cases that would be the same.
+    ``model`` (what loads the model in a worker: see :func:`mbs.app.registry.model_source`;
+    a model file must be at that path on every worker), ``scenario`` (default: the model's
+    first), ``t_end`` [s] (default: the scenario's) and ``params`` (the grid values of this
+    case). Raises ``KeyError`` for an unknown scenario and ``ValueError`` for an unknown
+    parameter, an empty or non 1-D list of values, or two cases that would be the same.
     """
     module = _module(model)
-    scenario = _scenario_name(module, scenario)
-    t_end = _end_time(module, scenario, t_end)
+    scenario = scenario_name(module, scenario)
+    t_end = end_time(module, scenario, t_end)
     keys = list(grid)
     columns = []
     for key in keys:
@@ -201,57 +203,17 @@ def cases(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     for index, combo in enumerate(itertools.product(*columns)):
         params = dict(zip(keys, combo, strict=True))
         resolved = resolve_parameters(module, params, scenario)
-        cid = case_id(module.__name__, scenario, resolved, t_end)
+        cid = case_id(_id_name(module), scenario, resolved, t_end)
         if cid in seen:
             raise ValueError(f"grid gives the case {params} more than once")
         seen.add(cid)
-        out.append({"index": index, "id": cid, "model": module.__name__, "scenario": scenario,
-                    "t_end": t_end, "params": params})
+        out.append({"index": index, "id": cid, "model": model_source(module),
+                    "scenario": scenario, "t_end": t_end, "params": params})
     return out
 
 
 # ------------------------------------------------------------------------------------------
 # one case
-
-
-def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: float | None = None,
-                 progress: bool | None = False, method: str | None = None):
-    """Build, prepare, compile and simulate one scenario of a model module; summarize it.
-
-    ``params`` are parameter overrides (resolved over the defaults and the scenario's own
-    parameters; fully resolved parameters pass through unchanged). The simulation uses the
-    scenario's ``t_end`` [s] unless ``t_end`` is given, its ``dt_out``, ``method`` (unless
-    ``method`` is given), ``rtol``, ``atol``, ``h`` and ``max_step``. The module's hooks
-    ``prepare(model, scenario, params)``, ``sensors(result, params, scenario, compiled)`` and
-    ``summary(result, params, scenario)`` are called when present.
-
-    Returns ``(compiled, result, figures)``: the compiled model, the :class:`mbs.Result` (its
-    ``meta`` holds the scenario and parameters) and the summary's key figures (a dict, empty
-    when the module has no summary or the result has a single sample).
-    """
-    from ..solve.simulate import simulate
-
-    scenario = _scenario_name(module, scenario)
-    sc = module.SCENARIOS[scenario]
-    params = resolve_parameters(module, dict(params), scenario)
-    t_end = _end_time(module, scenario, t_end)
-    model = module.build(**params)
-    if hasattr(module, "prepare"):
-        module.prepare(model, scenario, params)
-    compiled = model.compile()
-    kw = {"dt_out": sc.get("dt_out"), "method": method or sc.get("method", "dopri5")}
-    for key in ("rtol", "atol", "h", "max_step"):
-        if key in sc:
-            kw[key] = sc[key]
-    result = simulate(compiled, t_end, progress=progress, **kw)
-    result.meta.update({"model": module.__name__.split(".")[-1], "scenario": scenario,
-                        "params": params})
-    if hasattr(module, "sensors"):
-        result.sensors.update(module.sensors(result, params, scenario, compiled))
-    figures = {}
-    if hasattr(module, "summary") and result.t.size > 1:
-        figures = module.summary(result, params, scenario)
-    return compiled, result, figures
 
 
 def _scalar_figures(figures: Mapping, taken: set) -> dict:
@@ -287,11 +249,11 @@ def run_case(model_name: str, scenario: str | None, params: Mapping,
     figures = {}
     try:
         module = load_model(model_name)
-        scenario = _scenario_name(module, scenario)
-        t_end = _end_time(module, scenario, t_end)
+        scenario = scenario_name(module, scenario)
+        t_end = end_time(module, scenario, t_end)
         resolved = resolve_parameters(module, params, scenario)
-        record.update(id=case_id(module.__name__, scenario, resolved, t_end),
-                      model=module.__name__, scenario=scenario, t_end=t_end)
+        record.update(id=case_id(_id_name(module), scenario, resolved, t_end),
+                      model=model_source(module), scenario=scenario, t_end=t_end)
         _, result, summary = run_scenario(module, scenario, params, t_end, progress=False)
         outcome["status"] = {0: STATUS_OK, 1: STATUS_INTERRUPTED}.get(result.status,
                                                                       STATUS_FAILED)
@@ -414,7 +376,7 @@ def _run_pool(pending: list[dict], workers: int, finish) -> None:
 
 
 def _run_dask(pending: list[dict], scheduler, finish) -> None:
-    try:
+    try:  # dask is an optional dependency
         from distributed import Client
         from distributed import as_completed as dask_completed
     except ImportError:
@@ -463,7 +425,8 @@ def sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     (``workers`` is then unused). With ``out``, each finished case is appended to
     ``out/cases.jsonl`` as it arrives; cases whose id is already there are not run again; at the
     end ``out/sweep.csv`` is written and, when matplotlib is installed, ``out/sweep.png`` (see
-    :func:`plot_sweep`; ``figure`` names the figure to map). Cases whose worker died are
+    :func:`plot_sweep`; ``figure`` names the figure to map, by default the first of the model's
+    ``SUMMARY_KEYS``, whose second it marks). Cases whose worker died are
     reported as errors but not stored, so a re-run retries them. ``progress`` prints
     "12/64 cases done" lines on stderr.
     """
@@ -515,9 +478,10 @@ def sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     if outdir is not None:
         write_table(result, list(grid), outdir / TABLE_FILE, [c["index"] for c in all_cases])
         if _have_matplotlib():
-            drawn = plot_sweep(result, grid, outdir / PLOT_FILE, figure=figure,
-                               title=f"{module.__name__.split('.')[-1]}/"
-                                     f"{all_cases[0]['scenario']}")
+            preferred, mark = summary_keys(module)
+            drawn = plot_sweep(result, grid, outdir / PLOT_FILE, figure=figure, mark=mark,
+                               title=f"{model_label(module)}/{all_cases[0]['scenario']}",
+                               default_figure=preferred)
             if drawn is None:
                 (outdir / PLOT_FILE).unlink(missing_ok=True)
             if drawn is None and progress:
@@ -568,7 +532,7 @@ def write_table(records: Sequence[Mapping], keys: Sequence[str], path: str | os.
 
 def _have_matplotlib() -> bool:
     try:
-        import matplotlib  # noqa: F401
+        import matplotlib  # noqa: F401 (optional dependency)
     except ImportError:
         return False
     return True
@@ -580,8 +544,8 @@ def _numeric(v) -> float:
     return math.nan
 
 
-def _pick_figure(records: Sequence[Mapping], keys: Sequence[str],
-                 figure: str | None) -> str | None:
+def _pick_figure(records: Sequence[Mapping], keys: Sequence[str], figure: str | None,
+                 default_figure: str | None) -> str | None:
     names = figure_names(records, keys)
     numeric = [n for n in names
                if any(isinstance(r.get(n), (int, float)) and not isinstance(r.get(n), bool)
@@ -590,25 +554,26 @@ def _pick_figure(records: Sequence[Mapping], keys: Sequence[str],
         if figure not in names:
             raise ValueError(f"Invalid figure {figure!r}. Valid figures: {names}")
         return figure
-    if DEFAULT_FIGURE in numeric:
-        return DEFAULT_FIGURE
+    if default_figure in numeric:
+        return default_figure
     return numeric[0] if numeric else None
 
 
 def plot_sweep(records: Sequence[Mapping], grid: Mapping[str, Sequence],
-               path: str | os.PathLike, figure: str | None = None, mark: str = DEFAULT_MARK,
-               title: str = "") -> Path | None:
+               path: str | os.PathLike, figure: str | None = None, mark: str | None = None,
+               title: str = "", default_figure: str | None = None) -> Path | None:
     """Plot one key figure of a sweep over its grid into a PNG file at ``path`` (atomically).
 
     ``records`` are in case order (as :func:`sweep` returns them). With two grid keys that take
-    more than one value: a colour map of ``figure`` (default ``omega_final`` when reported,
+    more than one value: a colour map of ``figure`` (default ``default_figure`` when reported,
     else the first numeric figure) over the two keys, cases where the boolean figure ``mark``
-    is true drawn with a cross, cases that did not finish grey. With one such key: a line plot.
+    (if any) is true drawn with a cross, cases that did not finish grey. With one such key: a
+    line plot.
     Returns the path, or None (nothing drawn) when the grid has more than two varying keys or,
     with no ``figure`` named, no case reports a numeric figure. An unknown ``figure`` raises
     ``ValueError`` listing the valid ones.
     """
-    import matplotlib
+    import matplotlib  # optional dependency
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -618,12 +583,12 @@ def plot_sweep(records: Sequence[Mapping], grid: Mapping[str, Sequence],
     varying = [i for i, n in enumerate(shape) if n > 1] or [len(keys) - 1]
     if len(varying) > 2 or not keys:
         return None
-    figure = _pick_figure(records, keys, figure)
+    figure = _pick_figure(records, keys, figure, default_figure)
     if figure is None:
         return None
     values = np.array([_numeric(r.get(figure)) if r.get("status") == STATUS_OK else math.nan
                        for r in records]).reshape(shape)
-    marked = np.array([r.get(mark) is True and r.get("status") == STATUS_OK
+    marked = np.array([mark is not None and r.get(mark) is True and r.get("status") == STATUS_OK
                        for r in records]).reshape(shape)
     failed = np.array([r.get("status") != STATUS_OK for r in records]).reshape(shape)
     squeeze = tuple(i for i in range(len(keys)) if i not in varying)
@@ -686,7 +651,7 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
         "sweep", help="run a scenario over a grid of parameter values, in parallel",
         description="Run a scenario for every combination of grid values (full factorial); "
                     "resumes from DIR/cases.jsonl; writes DIR/sweep.csv and DIR/sweep.png.")
-    p.add_argument("model")
+    p.add_argument("model", help="a model name, a module name or a model file (.py)")
     p.add_argument("--grid", action="append", default=[], required=True,
                    metavar="KEY=START:STOP:N|KEY=v1,v2,...",
                    help="a grid key: N values from START to STOP, or a list (repeatable)")
@@ -699,21 +664,19 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR",
                    help="output directory (default out/MODEL/sweep-SCENARIO)")
     p.add_argument("--figure", metavar="NAME",
-                   help=f"key figure to map (default {DEFAULT_FIGURE} when reported)")
+                   help="key figure to map (default: the first of the model's SUMMARY_KEYS "
+                        "when reported, else the first numeric figure)")
     p.add_argument("--no-progress", action="store_true")
     return p
 
 
 def cmd_sweep(args) -> int:
     """``mbs sweep``: run the sweep; exit 0 when every case succeeded, 1 when some failed."""
-    from .registry import list_models
-
     try:
         module = load_model(args.model)
-    except KeyError:
-        raise UsageError(f"unknown model {args.model!r}. Valid models: "
-                         f"{', '.join(list_models())}") from None
-    model_name = args.model.split(".")[-1]
+    except ModelLoadError as exc:
+        raise UsageError(str(exc)) from None
+    model_name = model_label(module)
     scenario = args.scenario or next(iter(module.SCENARIOS))
     if scenario not in module.SCENARIOS:
         raise UsageError(f"unknown scenario {scenario!r} for model {model_name!r}. "
@@ -733,7 +696,7 @@ def cmd_sweep(args) -> int:
         raise UsageError(f"--figure {figure!r} is a grid key, not a key figure")
     client = None
     if args.scheduler is not None:
-        try:
+        try:  # dask is an optional dependency
             from distributed import Client
         except ImportError:
             raise UsageError("--scheduler needs dask.distributed: "

@@ -13,12 +13,25 @@ from ..base.errors import ModelError
 from ..solve.result import Result
 from ..viz.scene import _prepare_view, export_result_html
 from ..viz.viewer import serve_forever
-from .registry import list_models, load_model, resolve_parameters
+from .registry import (
+    ModelImportError,
+    UnknownModelError,
+    is_model_path,
+    list_models,
+    load_model,
+    resolve_parameters,
+)
 from .usage import UsageError
 
 
 def _load_run(target: str):
-    """The result at ``target`` (a run directory or a ``.npz``) and its model, rebuilt."""
+    """The result at ``target`` (a run directory or a ``.npz``) and its model, rebuilt.
+
+    The model is loaded as the run loaded it: ``meta["model_source"]`` (a module name, or the
+    resolved path of a model file), else ``meta["model"]`` (a built-in model's name, for results
+    written before the source was recorded). Like an import of the model, this runs the code
+    that the result's metadata names: view only results you trust.
+    """
     p = Path(target)
     if not p.exists():
         raise UsageError(f"no such file or directory: {target}")
@@ -33,12 +46,17 @@ def _load_run(target: str):
     name = meta.get("model")
     if not name:
         raise UsageError(f"{file} has no model metadata (meta['model']); it was not written by "
-                         "`mbs run` — export it from Python with mbs.scene.export_result_html")
+                         "`mbs run` — export it from Python with mbs.viz.scene.export_result_html")
+    source = str(meta.get("model_source") or name)
+    if is_model_path(source):
+        print(f"mbs view: loading the model file {source}", file=sys.stderr)
     try:
-        module = load_model(str(name))
-    except KeyError:
-        raise UsageError(f"{file} comes from model {name!r}, which is not a known model. "
+        module = load_model(source)
+    except UnknownModelError:
+        raise UsageError(f"{file} comes from model {source!r}, which is not a known model. "
                          f"Valid models: {', '.join(list_models())}") from None
+    except ModelImportError as exc:
+        raise UsageError(f"{file}: {exc}") from None
     scenario = meta.get("scenario")
     if scenario is not None and scenario not in module.SCENARIOS:
         raise UsageError(f"{file}: unknown scenario {scenario!r} for model {name!r}. "
