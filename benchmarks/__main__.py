@@ -241,7 +241,7 @@ def report(quick: bool = False) -> str:
     out += ["", "## Forward dynamics of an N-link chain", "",
             "q̈ = FD(q, q̇, τ = 0) of a chain of N rigid links (revolute joints, axes "
             "alternating Z/Y, random masses and full inertia tensors, gravity). mbs: "
-            "`mbs.kernels.accelerations` called in a numba loop; Pinocchio: `pin.aba` called "
+            "`mbs.core.kernels.accelerations` called in a numba loop; Pinocchio: `pin.aba` called "
             "in a Python loop (its figure includes Python's call overhead). Growth: log–log "
             "slope from the previous N. The last column is the largest |q̈_mbs − q̈_Pinocchio| "
             "over max |q̈| at a random state (required < 1e-9)."]

@@ -10,7 +10,7 @@ independent check of the engine's kinematics, virtual-work assembly and solve.
 Timing, after JIT warm-up, cycling through 16 random states, the two engines in turn, best
 of ``repeat`` rounds:
 
-- mbs: many calls of ``mbs.kernels.accelerations`` (assemble M, B, S by virtual work, then a
+- mbs: many calls of ``mbs.core.kernels.accelerations`` (assemble M, B, S by virtual work, then a
   Cholesky solve) inside one numba loop, with the default user functions passed as function
   pointers as the integrators pass them, so that Python's dispatch (~100 µs per call from
   Python) does not count;

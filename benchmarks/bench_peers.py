@@ -31,6 +31,7 @@ import argparse
 import time
 
 import numpy as np
+
 from mbs.models import rotor_column as rc
 
 from .bench_rotor_column import (

@@ -16,10 +16,10 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from mbs.models import rotor_column as rc
 from scipy.integrate import DOP853, LSODA, solve_ivp
 
 import mbs
+from mbs.models import rotor_column as rc
 
 from .common import loosest, machine, table, time_rows
 

@@ -12,12 +12,12 @@ bodies, so the ground acceleration enters through the inertia of each mass.
 from __future__ import annotations
 
 import numpy as np
-from mbs.models import rotor_column as rc
 from scipy.integrate import solve_ivp
 
 import mbs
 from mbs.core.prescribed import HarmonicPulse
 from mbs.excitation.ground import add_ground_motion
+from mbs.models import rotor_column as rc
 
 G = 9.81
 AMPLITUDE, OMEGA, DURATION = 0.2 * G * np.pi, np.pi, 5.0  # q̈_ground = 0.2·G·π·cos(π t), 5 s

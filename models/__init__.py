@@ -1,2 +1,2 @@
 """Model definitions: each module exposes ``build(**params)``, ``PARAMETERS`` and ``SCENARIOS``
-(see :mod:`mbs.registry`)."""
+(see :mod:`mbs.app.registry`)."""

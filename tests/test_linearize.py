@@ -1,5 +1,6 @@
-"""Linearization (``mbs.linearize``): state and input matrices against closed forms, the compiled
-right-hand side, modes, frequency responses, MAC tracking and multi-blade coordinates."""
+"""Linearization (``mbs.analysis.linearize``): state and input matrices against closed forms,
+the compiled right-hand side, modes, frequency responses, MAC tracking and multi-blade
+coordinates."""
 
 from __future__ import annotations
 

@@ -18,8 +18,8 @@ from ground acceleration). The second-order form is ``q̈ + G·q̇ + K·q = …`
 :attr:`LinearModel.damping`); ``M_FF`` is kept as :attr:`LinearModel.mass`.
 
 The right-hand side is the engine's compiled one: ``M``, ``B``, ``S`` from the numba kernel
-:func:`mbs.kernels.equation_terms` (user forces added), the partitioned solve of Eq. 13 as in the
-integrators; at the operating point it equals :func:`mbs.kernels.evaluate` to round-off. The
+:func:`mbs.core.kernels.equation_terms` (user forces added), the partitioned solve of Eq. 13 as in
+the integrators; at the operating point it equals :func:`mbs.core.entry.evaluate` to round-off. The
 geometric stiffening of flexible bodies is evaluated with the prescribed accelerations of the
 operating point (as in the integrators), so the input matrices include its dependence on them.
 
@@ -56,6 +56,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import linear_sum_assignment
 
 from ..base.codes import OK
 from ..base.errors import ModelError
@@ -437,8 +438,6 @@ def track_modes(shapes: Sequence[ArrayLike], weight: ArrayLike | None = None) ->
     the previous (reordered) step (Hungarian assignment, ``scipy.optimize.linear_sum_assignment``).
     Returns the permutation of each step: ``shapes[s][:, perm[s]]`` is the tracked order.
     """
-    from scipy.optimize import linear_sum_assignment
-
     perms: list[NDArray] = []
     prev = None
     for s, X in enumerate(shapes):

@@ -8,7 +8,7 @@ profile of the forward dynamics of a 4-link chain put ~85 % of its time there, a
 off took it from 5.3 to 1.5 µs.
 
 The rule it brings: a hot kernel never allocates (``np.empty`` and friends do not compile in
-it); its scratch memory comes from the :class:`~mbs.compiled.Workspace`. Functions it calls
+it); its scratch memory comes from the :class:`~mbs.core.compiled.Workspace`. Functions it calls
 inherit the setting.
 """
 

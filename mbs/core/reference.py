@@ -1,4 +1,4 @@
-"""Plain-numpy reference path: the same equations as :mod:`mbs.kernels`, written in matrix form
+"""Plain-numpy reference path: the same equations as :mod:`mbs.core.kernels`, written in matrix form
 from the builder's objects (not from the compiled arrays), as the test oracle.
 
 ``reference_terms(model, q, v)`` returns M, B, S (without user forces) for an :class:`mbs.Model`
