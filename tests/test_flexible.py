@@ -1,8 +1,8 @@
 """Tests of mbs.flexible: inertia invariants and body-term kernels of a modal flexible body.
 
-Oracles: the brute-force lumped-node sums of FLEXIBLE_BODY.md (every node a point mass with
+Oracles: the brute-force lumped-node sums of :mod:`mbs.flex.flexible` (every node a point mass with
 rotary inertia, written literally node by node), finite differences of node trajectories, the
-rigid-body M_b and h_b of DESIGN.md, conservation of energy and angular momentum of a
+rigid-body M_b and h_b of docs/formulation.md, conservation of energy and angular momentum of a
 free-floating body integrated with scipy, the node-by-node axial force of the stiffening
 construction, and Southwell's rotating-cantilever coefficient 1.193.
 """
@@ -120,7 +120,8 @@ def test_gravity_force_matches_lumped_nodes(rng):
 
 
 def test_rigid_limit_is_the_rigid_body_of_the_design(rng):
-    """At η = 0, η̇ = 0 the frame block is DESIGN.md's rigid body: [[mI, −mAc̃], [mc̃Aᵀ, J_O]],
+    """At η = 0, η̇ = 0 the frame block is docs/formulation.md's rigid body:
+    [[mI, −mAc̃], [mc̃Aᵀ, J_O]],
     h = [mA(ω×(ω×c)), ω×(J_O ω)] with c the mass centre and J_O = Σ m s̃ᵀs̃ + Σ J."""
     body = random_body(rng, 7, 2)
     A, om, _, _ = random_state(rng, 2)

@@ -1,6 +1,6 @@
 """Joint types of the kinematic tree.
 
-A joint places a child body's frame relative to a marker on its parent (DESIGN.md,
+A joint places a child body's frame relative to a marker on its parent (docs/formulation.md,
 "Kinematics"): the marker has a fixed offset and orientation in the parent's frame; the joint adds
 a relative translation ``d(q)`` (marker axes) and rotation ``R(q)`` (marker → child).
 

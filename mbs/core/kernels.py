@@ -4,7 +4,7 @@ Every kernel is a pure function of a :class:`~mbs.core.compiled.ModelArrays` and
 :class:`~mbs.core.compiled.Workspace` (results are written into the workspace). The plain-numpy
 reference implementation of the same equations is :mod:`mbs.core.reference`.
 
-Formulation (DESIGN.md): body velocity w_b = [ṙ_b (world); ω_b (body axes)] = J_b·v,
+Formulation (docs/formulation.md): body velocity w_b = [ṙ_b (world); ω_b (body axes)] = J_b·v,
 ẇ_b = J_b·v̇ + γ_b; body equations M_b·ẇ_b + h_b = f_b; assembly by virtual work
 M = Σ J_bᵀ M_b J_b, B = Σ J_bᵀ (M_b γ_b + h_b), S = Σ J_bᵀ f_b (Eq. 10), in three kernels:
 :func:`~mbs.core.kernels_kinematics.kinematics`,

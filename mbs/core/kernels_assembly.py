@@ -26,7 +26,7 @@ def _assemble_flexible(m, ws, b):
     Its velocity is w_f = [ṙ; ω; η̇] = J_f·v with J_f = [J_b; rows selecting its modes], and its
     equations M_f(η)·ẇ_f + h_f = f_f with f_f = gravity + [applied wrench; −K_e·η − D_e·η̇ −
     K_g·η]. K_g uses the frame acceleration known before the solve: velocity products γ_b,
-    gravity and the accelerations of prescribed coordinates (FLEXIBLE_BODY.md, stiffening).
+    gravity and the accelerations of prescribed coordinates (:mod:`mbs.flex.flexible`, stiffening).
     """
     ne = m.body_ne[b]
     ev = m.body_ev[b]

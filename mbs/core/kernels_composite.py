@@ -27,8 +27,8 @@ def composite_mass_matrix(m, ws):
     For such a body a, every body b below it moves as J_f,b[:, k] = Φ_ba·J_f,a[:, k] for the
     columns k of a's support, so Σ_b J_f,bᵀ·M_b·J_f,b over those columns is J_f,aᵀ·I_a·J_f,a
     with the composite inertia I_a = M_a + Σ_children Y_cᵀ·I_c[:6, :6]·Y_c, Y_c = [[1, −X_c],
-    [0, C_c]] the frame-velocity map of the child's joint (DESIGN.md, "Kinematics"); I_a is
-    n6 × n6 for a flexible a, and only its frame block passes up. Each body a then fills
+    [0, C_c]] the frame-velocity map of the child's joint (docs/formulation.md, "Kinematics");
+    I_a is n6 × n6 for a flexible a, and only its frame block passes up. Each body a then fills
     M[k, j] = J_f,a[:, k]ᵀ·I_a·J_f,a[:, j] for its own columns k and its support j, and a
     subtree's root (``composite == 2``) also fills its parent's block with I_a. Cost O(N·d)
     against the O(N·d²) of the body-by-body sum, d the depth.

@@ -1,9 +1,10 @@
 """Numba kinematics kernel: poses, Jacobians, velocities and velocity-product accelerations.
 
-Formulation (DESIGN.md, "Kinematics"): body velocity w_b = [ṙ_b (world); ω_b (body axes)] =
-J_b·v, ẇ_b = J_b·v̇ + γ_b, computed recursively from the root to the leaves. A marker on a
-flexible parent's node moves with the node's elastic displacement Φ_k·η_p and rotation
-Ψ_k·η_p. Results go into the :class:`~mbs.core.compiled.Workspace`.
+Formulation (docs/formulation.md, "Kinematics"): body velocity
+w_b = [ṙ_b (world); ω_b (body axes)] = J_b·v, ẇ_b = J_b·v̇ + γ_b, computed recursively from
+the root to the leaves. A marker on a flexible parent's node moves with the node's elastic
+displacement Φ_k·η_p and rotation Ψ_k·η_p. Results go into the
+:class:`~mbs.core.compiled.Workspace`.
 """
 
 from __future__ import annotations
@@ -99,7 +100,7 @@ def kinematics(m, ws, q, v):
     """Poses r_b, A_b, Jacobians J_b, velocity-product accelerations γ_b and velocities w_b.
 
     For a child c of parent p through a marker (offset u, rotation A_pm) and a joint with
-    relative translation d (marker axes) and rotation R (DESIGN.md, "Kinematics"):
+    relative translation d (marker axes) and rotation R (docs/formulation.md, "Kinematics"):
     ρ = u + A_pm·d, r_c = r_p + A_p·ρ, A_c = A_p·A_pm·R, C = Rᵀ·A_pmᵀ,
     ṙ_c = ṙ_p − A_p·ρ̃·ω_p + A_p·A_pm·ḋ,  ω_c = C·ω_p + ω_rel,
     γ_c,lin = γ_p,lin − A_p·ρ̃·γ_p,ang + A_p·(ω_p×(ω_p×ρ) + 2·ω_p×(A_pm·ḋ)),
@@ -161,7 +162,8 @@ def kinematics(m, ws, q, v):
                     s3[S3_D, k] = axis[b, k] * q[qa]
                     s3[S3_D_RATE, k] = axis[b, k] * v[va]
         # marker rotation Rm (marker → parent): A_pm, or on a flexible parent's node
-        # exp(θ̃)·A_pm with θ = Ψ_k·η_p, the node at s_k + Φ_k·η_p (DESIGN.md, "Kinematics")
+        # exp(θ̃)·A_pm with θ = Ψ_k·η_p, the node at s_k + Φ_k·η_p (docs/formulation.md,
+        # "Kinematics")
         node = parent_node[b]
         u_node = (0.0, 0.0, 0.0)  # the node's displacement from the marker offset u
         if node >= 0:

@@ -118,7 +118,8 @@ def base_loads(cm, result, base: str | None = None) -> dict:
 
 
 def _flexible_body_loads(a, ws, b, flex, result, k, rO, shear, moment) -> None:
-    """Add flexible body b's share of the base loads, all its nodes at once (FLEXIBLE_BODY.md):
+    """Add flexible body b's share of the base loads, all its nodes at once
+    (:mod:`mbs.flex.flexible`):
     r̈_k = L_k·ẇ + L̇_k·w = R̈ + A·(ω̇ × u_k + Φ_k·η̈ + ω × (ω × u_k) + 2·ω × Φ_k·η̇), and the
     rotary term A·(J_k·(ω̇ + Ψ_k·η̈) + ω × J_k·ω_k), ω_k = ω + Ψ_k·η̇, u_k = s_k + Φ_k·η."""
     ne, eq, ev = a.body_ne[b], a.body_eq[b], a.body_ev[b]

@@ -1,8 +1,8 @@
 """The description of a modal flexible body (:class:`FlexibleBodyData`) and its builders.
 
-:func:`flexible_body` validates a lumped-node description (FLEXIBLE_BODY.md) and computes its
-packed inertia invariants; :func:`flexible_body_from_beam` takes the nodes and modes of a
-:class:`~mbs.flex.modal.ModalBeam`. The equations are described in :mod:`mbs.flexible`.
+:func:`flexible_body` validates a lumped-node description (:mod:`mbs.flex.flexible`) and
+computes its packed inertia invariants; :func:`flexible_body_from_beam` takes the nodes and
+modes of a :class:`~mbs.flex.modal.ModalBeam`. The equations are described in :mod:`mbs.flexible`.
 """
 
 from __future__ import annotations

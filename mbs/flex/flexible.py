@@ -1,6 +1,6 @@
 """Modal flexible bodies: inertia invariants, numba body-term kernels, geometric stiffening.
 
-A flexible body is described by lumped nodes (FLEXIBLE_BODY.md): node ``k`` is a point mass
+A flexible body is described by lumped nodes: node ``k`` is a point mass
 ``m_k`` with rotary inertia ``J_k`` (body axes) at the undeformed position ``s_k``; its elastic
 displacement is ``Φ_k·η`` and its small elastic rotation ``Ψ_k·η`` for the modal coordinates
 ``η`` (size ``ne``). With the body velocity ``w = [Ṙ (world); ω (body axes); η̇]`` and the node
@@ -9,7 +9,7 @@ kinematics
 - ``u_k = s_k + Φ_k·η``, ``ṙ_k = L_k·w``, ``L_k = [I, −A·ũ_k, A·Φ_k]``,
 - ``L̇_k·w = A·(ω × (ω × u_k) + 2·ω × (Φ_k·η̇))``, ``ω_k = G_k·w = ω + Ψ_k·η̇``, ``G_k = [0, I, Ψ_k]``,
 
-the body's equations are ``M_b(η)·ẇ + h_b(w, η) = f_b`` with (FLEXIBLE_BODY.md)
+the body's equations are ``M_b(η)·ẇ + h_b(w, η) = f_b`` with
 
 - ``M_b = Σ_k m_k·L_kᵀ·L_k + G_kᵀ·J_k·G_k``,
 - ``h_b = Σ_k m_k·L_kᵀ·(L̇_k·w) + [0; Σ_k ω × (J_k·ω_k); 0]`` (rotary term in the rotation rows
@@ -24,21 +24,20 @@ independent of the number of nodes.
 
 Geometric stiffening and accelerations
 --------------------------------------
-``K_g = Σ_i a0_i Ka[i] + Σ_i ω̇_i Kalpha[i] + Σ_ij ω_i ω_j Komega[i, j]`` with
-``a0 = Aᵀ(R̈ − g)`` (FLEXIBLE_BODY.md, last section) depends on the frame's accelerations, which
-in an engine are ``[R̈; ω̇] = J_b·q̈ + γ_b``. Recommended engine choice: evaluate ``K_g`` with the
-part that is known before the solve exactly — gravity ``−Aᵀg``, the centrifugal ``ω ωᵀ`` part,
-and the velocity-product accelerations ``γ_b`` (a hub offset's centripetal ``R̈``) — and the
-part proportional to ``q̈`` explicitly, from the previous accepted step's ``q̈`` (or neglect it).
-Only the axial component ``a0_x`` enters (``Ka[1] = Ka[2] = 0``), and for a straight beam along
-body ``x`` with ``s_y = s_z = 0`` the ``ω̇`` tensors vanish identically; for a radial blade on a
-spinning hub ``a0_x`` is the root's centripetal acceleration (in ``γ_b``) and gravity. So the
-rotating-beam benchmarks (spin-up included) do not feel the lag. Where the acceleration part
-must be exact, :func:`stiffening_coupling` gives ``C_g`` (ne × 6) with
-``K_g(Aᵀ(R̈ − g), ω̇, ω)·η = K_g(−Aᵀg, 0, ω)·η + C_g·[R̈; ω̇]``; adding ``C_g·J_b`` to the modal
-rows of the mass matrix makes it exact (and non-symmetric: solve by LU, not Cholesky).
-The tensors hold for a beam clamped at node 0 (the axial force at a section is carried towards
-node 0); with ``stiffening=False`` they are zero and the same kernels give ``K_g = 0``.
+``K_g = Σ_i a0_i Ka[i] + Σ_i ω̇_i Kalpha[i] + Σ_ij ω_i ω_j Komega[i, j]`` with ``a0 = Aᵀ(R̈ − g)``
+depends on the frame's accelerations, which in an engine are ``[R̈; ω̇] = J_b·q̈ + γ_b``.
+Recommended engine choice: evaluate ``K_g`` with the part that is known before the solve exactly —
+gravity ``−Aᵀg``, the centrifugal ``ω ωᵀ`` part, and the velocity-product accelerations ``γ_b`` (a
+hub offset's centripetal ``R̈``) — and the part proportional to ``q̈`` explicitly, from the
+previous accepted step's ``q̈`` (or neglect it). Only the axial component ``a0_x`` enters (``Ka[1]
+= Ka[2] = 0``), and for a straight beam along body ``x`` with ``s_y = s_z = 0`` the ``ω̇`` tensors
+vanish identically; for a radial blade on a spinning hub ``a0_x`` is the root's centripetal
+acceleration (in ``γ_b``) and gravity. So the rotating-beam benchmarks (spin-up included) do not
+feel the lag. Where the acceleration part must be exact, :func:`stiffening_coupling` gives ``C_g``
+(ne × 6) with ``K_g(Aᵀ(R̈ − g), ω̇, ω)·η = K_g(−Aᵀg, 0, ω)·η + C_g·[R̈; ω̇]``; adding ``C_g·J_b``
+to the modal rows of the mass matrix makes it exact (and non-symmetric: solve by LU, not Cholesky).
+The tensors hold for a beam clamped at node 0 (the axial force at a section is carried towards node
+0); with ``stiffening=False`` they are zero and the same kernels give ``K_g = 0``.
 
 Modules
 -------

@@ -2,7 +2,7 @@
 
 The integrals are the coefficients of the body's equations (closed forms and packed layout in
 :mod:`mbs.flex.kernels`); the stiffening tensors those of a beam along body ``x`` clamped at
-node 0 (FLEXIBLE_BODY.md, "Geometric stiffening").
+node 0 (:mod:`mbs.flex.flexible`, "Geometric stiffening").
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def segment_geometric_stiffness(positions: ArrayLike, phi: ArrayLike) -> NDArray
 
     For segment ``e`` from node ``e`` to ``e+1`` of a beam along body ``x``, with the transverse
     slopes ``Φ'_e = (Φ_{e+1} − Φ_e)_{y,z} / Δx``: ``G_e = Φ'_eᵀ·Φ'_e·Δx`` (ne × ne), so that
-    ``K_g = Σ_e N_e·G_e`` is the slope formula of FLEXIBLE_BODY.md. Returns (N−1, ne, ne).
+    ``K_g = Σ_e N_e·G_e`` is the slope formula of :mod:`mbs.flex.flexible`. Returns (N−1, ne, ne).
     """
     s = np.asarray(positions, dtype=float)
     f = np.asarray(phi, dtype=float)
@@ -70,7 +70,8 @@ def beam_stiffening_tensors(name: str, positions: ArrayLike, masses: ArrayLike,
     """Stiffening tensors ``(Ka, Kalpha, Komega)`` of a beam along body ``x`` clamped at node 0.
 
     The axial force of segment ``e`` (nodes ``e``, ``e+1``) carries the inertial load of the
-    nodes beyond it, ``N_e = −Σ_{j>e} m_j e_xᵀ(a0 + ω̇ × s_j + ω × (ω × s_j))`` (FLEXIBLE_BODY.md),
+    nodes beyond it, ``N_e = −Σ_{j>e} m_j e_xᵀ(a0 + ω̇ × s_j + ω × (ω × s_j))``
+    (:mod:`mbs.flex.flexible`),
     split into its parts: ``e_xᵀ(ω̇ × s) = ω̇_y s_z − ω̇_z s_y`` and
     ``e_xᵀ(ω × (ω × s)) = ω_x (ω·s) − |ω|² s_x``; then ``K_g = Σ_e N_e G_e`` with ``G_e`` from
     :func:`segment_geometric_stiffness` unless given as ``segment_stiffness`` (N−1, ne, ne).

@@ -1,7 +1,7 @@
 """Numba kernels of a modal flexible body, and the packed layout of its inertia invariants.
 
 The body, its equations and the node kinematics are described in :mod:`mbs.flexible`
-(FLEXIBLE_BODY.md); the invariants are computed by :func:`mbs.flex.body.flexible_body`.
+(:mod:`mbs.flex.flexible`); the invariants are computed by :func:`mbs.flex.body.flexible_body`.
 
 Invariants in closed form
 -------------------------
@@ -207,7 +207,8 @@ def _cross_into(a, b, out):
 def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=True,
                         want_h=True):
     """``M_b(η)`` into ``Mb`` ((6+ne)²) and ``h_b(w, η)`` into ``hb`` (6+ne) from the packed
-    invariants (FLEXIBLE_BODY.md, closed forms in the module docstring); ``O(ne²)`` per call.
+    invariants (:mod:`mbs.flex.flexible`, closed forms in the module docstring); ``O(ne²)`` per
+    call.
 
     Rows and columns ``[Ṙ (world); ω (body axes); η̇]``. ``want_mass`` / ``want_h`` skip the
     writing of either output (the skipped one is left untouched). ``work``: scratch of
@@ -323,7 +324,8 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
 
 @njit(cache=True)
 def flexible_mass_matrix(inv, ne, A, eta, Mb):
-    """``M_b(η) = Σ m_k L_kᵀL_k + G_kᵀJ_kG_k`` into ``Mb`` ((6+ne) × (6+ne)), FLEXIBLE_BODY.md."""
+    """``M_b(η) = Σ m_k L_kᵀL_k + G_kᵀJ_kG_k`` into ``Mb`` ((6+ne) × (6+ne)),
+    :mod:`mbs.flex.flexible`."""
     zero = np.zeros(3)
     flexible_body_terms(inv, ne, A, zero, eta, np.zeros(ne), Mb, np.empty(6 + ne),
                         np.empty(WORK_SIZE), True, False)
@@ -332,7 +334,7 @@ def flexible_mass_matrix(inv, ne, A, eta, Mb):
 @njit(cache=True)
 def flexible_quadratic_velocity(inv, ne, A, omega, eta, etad, hb):
     """``h_b = Σ m_k L_kᵀ(L̇_k w) + [0; Σ ω × (J_k ω_k); 0]`` into ``hb`` (6+ne),
-    FLEXIBLE_BODY.md."""
+    :mod:`mbs.flex.flexible`."""
     flexible_body_terms(inv, ne, A, omega, eta, etad, np.empty((0, 0)), hb, np.empty(WORK_SIZE),
                         False, True)
 
@@ -386,7 +388,7 @@ def _stiffening_views(inv, ne):
 def stiffening_matrix(inv, ne, a0, alpha, omega, Kg):
     """``K_g = Σ_i a0_i Ka[i] + Σ_i ω̇_i Kalpha[i] + Σ_ij ω_i ω_j Komega[i, j]`` into ``Kg``
     (ne × ne), with ``a0 = Aᵀ(R̈ − g)``, ``alpha = ω̇``, ``omega = ω`` (body axes);
-    FLEXIBLE_BODY.md, "Geometric stiffening"."""
+    :mod:`mbs.flex.flexible`, "Geometric stiffening"."""
     Ka, Kal, Kom = _stiffening_views(inv, ne)
     for p in range(ne):
         for q in range(ne):
@@ -442,7 +444,8 @@ def stiffening_coupling(inv, ne, A, eta, Cg):
 @njit(cache=True)
 def node_point(positions, phi, psi, k, R, A, Rdot, omega, eta, etad, pos, vel, L, G, acc_vp,
                theta, omega_k):
-    """Kinematics of node ``k`` of a flexible body (FLEXIBLE_BODY.md, "Kinematics of a node").
+    """Kinematics of node ``k`` of a flexible body (:mod:`mbs.flex.flexible`, "Kinematics of a
+    node").
 
     Inputs: the nodal arrays ``positions`` (N, 3), ``phi``, ``psi`` (N, 3, ne); the body state
     ``R``, ``A``, ``Rdot`` (world), ``omega`` (body axes), ``eta``, ``etad``. Writes

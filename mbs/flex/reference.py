@@ -1,6 +1,6 @@
 """Brute-force lumped-node reference of a flexible body's terms: the test oracle.
 
-The sums of FLEXIBLE_BODY.md written literally in numpy, node by node (slow on purpose), to
+The sums of :mod:`mbs.flex.flexible` written literally in numpy, node by node (slow on purpose), to
 check the closed forms of :mod:`mbs.flex.kernels`.
 """
 
@@ -69,7 +69,7 @@ def reference_stiffening_matrix(positions: NDArray, masses: NDArray, element_out
                                 element_stiffness: NDArray, a0: NDArray, alpha: NDArray,
                                 omega: NDArray) -> NDArray:
     """``K_g = Σ_e N_e G_e`` with ``N_e = −Σ_{j ≥ outer node of e} m_j e_xᵀ a_j`` and
-    ``a_j = a0 + ω̇ × s_j + ω × (ω × s_j)``, computed node by node (FLEXIBLE_BODY.md).
+    ``a_j = a0 + ω̇ × s_j + ω × (ω × s_j)``, computed node by node (:mod:`mbs.flex.flexible`).
 
     Args:
         element_outer: (n_elem,) outer node of each element (nodes ``j ≥`` it lie beyond).
