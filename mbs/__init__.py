@@ -36,6 +36,22 @@ del _module
 
 __version__ = "0.1.0"
 
+
+def load_ipython_extension(ipython) -> None:
+    """``%load_ext mbs``: display results and models inline (:mod:`mbs.viz.notebook`)."""
+    from .viz.notebook import register
+
+    register(ipython)
+
+
+# Inside IPython (a Jupyter kernel), results and models display as HTML. IPython is looked up
+# among the modules already imported, never imported here: plain Python pays nothing.
+_ipython = sys.modules.get("IPython")
+_shell = _ipython.get_ipython() if hasattr(_ipython, "get_ipython") else None
+if _shell is not None:
+    load_ipython_extension(_shell)
+del _ipython, _shell
+
 __all__ = [
     "CompiledModel", "Fixed", "Free", "Model", "ModelError", "Prismatic", "Result", "Revolute",
     "SimulationError", "USER_FORCE_SIGNATURE", "USER_MOTION_SIGNATURE", "fem", "flexible",
