@@ -15,9 +15,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import mbs
-from mbs.core.prescribed import HarmonicPulse
-from mbs.excitation.ground import add_ground_motion
 from mbs.models import rotor_column as rc
+from mbs.models.rotor_column.parameters import M0_PER_TAU, check_model_params
 
 G = 9.81
 AMPLITUDE, OMEGA, DURATION = 0.2 * G * np.pi, np.pi, 5.0  # q̈_ground = 0.2·G·π·cos(π t), 5 s
@@ -36,10 +35,10 @@ def ground(t: float) -> tuple[float, float]:
 
 def printed_eq3(t_end: float, t_eval: np.ndarray):
     """Eq. 3 with its printed seismic terms (absolute coordinates)."""
-    p = rc._check({})
+    p = check_model_params({})  # the model's default parameters
     m1, m2, c1, c2 = p["m1"], p["m2"], p["c1"], p["c2"]
     b1, b2, b3, J, e = p["b1"], p["b2"], p["b3"], p["J_C"], p["e"]
-    M0 = 300 * p["tau"]
+    M0, k_d, k_c = M0_PER_TAU * p["tau"], p["k_d"], p["k_c"]  # drive M0 − k_d·Ω − k_c·Ω² [N·m]
 
     def f(t, y):
         q1, q2, q3, q4, d1, d2, d3, om = y
@@ -49,7 +48,7 @@ def printed_eq3(t_end: float, t_eval: np.ndarray):
                  + (c1 + c2) * xi + (b1 + b2) * xid) / m1,
                 (c2 * q1 - c2 * q2 - b2 * d2 + c2 * e * np.cos(q4) + c2 * xi + b2 * xid) / m2,
                 (-c2 * q3 - b3 * d3 + c2 * e * np.sin(q4)) / m2,
-                (M0 - 12 * om - 0.5 * om**2 - c2 * e * (q2 - q1) * np.sin(q4)
+                (M0 - k_d * om - k_c * om**2 - c2 * e * (q2 - q1) * np.sin(q4)
                  + c2 * e * q3 * np.cos(q4)) / J]
 
     return solve_ivp(f, (0, t_end), np.zeros(8), t_eval=t_eval, rtol=1e-10, atol=1e-12,
@@ -58,7 +57,8 @@ def printed_eq3(t_end: float, t_eval: np.ndarray):
 
 def main(t_end: float = 12.0) -> dict:
     m = rc.build()
-    add_ground_motion(m, x=HarmonicPulse(AMPLITUDE, OMEGA, 0.0, DURATION))
+    quake = mbs.prescribed.HarmonicPulse(AMPLITUDE, OMEGA, start=0.0, duration=DURATION)
+    mbs.ground.add_ground_motion(m, x=quake)  # the law gives the ground's acceleration [m/s²]
     r = mbs.simulate(m, t_end, dt_out=0.005, rtol=1e-10, atol=1e-12)
     sol = printed_eq3(t_end, r.t)
     xi = np.array([ground(t)[0] for t in r.t])

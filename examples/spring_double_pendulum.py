@@ -19,8 +19,9 @@ from mbs.analysis.energy import mechanical_energy
 
 def build() -> mbs.Model:
     m = mbs.Model("spring double pendulum", gravity=(0.0, 0.0, -9.81))
-    # Carriage: 2 kg on a vertical slider, held by a 400 N/m spring.
-    m.add_body("carriage", mass=2.0, inertia=(0.01, 0.01, 0.01),
+    # Carriage: 2 kg on a vertical slider from the fixed ground frame "world", held by a
+    # 400 N/m spring.
+    m.add_body("carriage", mass=2.0, inertia=(0.01, 0.01, 0.01), parent="world",
                joint=mbs.Prismatic(axis=(0, 0, 1), names=("z",)))
     m.add_coordinate_spring("spring", "z", stiffness=400.0, rest=0.0)
     # Upper link: 1 kg, 0.6 m, hinge about X.
