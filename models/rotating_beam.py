@@ -16,9 +16,12 @@ and transverse) and the hub torque that the prescribed motion needs.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 import mbs
+from mbs.app.usage import POSITIVE, Rule, at_least, is_flag, is_integer
 from mbs.core.prescribed import Spinup
 from mbs.flex.fem import beam_modes
 from mbs.flex.flexible import flexible_body_from_beam
@@ -32,9 +35,37 @@ PARAMETERS = {
     "EA": (2.8e7, "N", "axial stiffness"),
     "EI": (1.4e4, "N·m²", "bending stiffness (both planes)"),
     "rhoA": (1.2, "kg/m", "mass per length"),
-    "n_elements": (20.0, "-", "beam finite elements"),
-    "bending_modes": (3.0, "-", "in-plane bending modes kept"),
-    "axial_modes": (1.0, "-", "axial modes kept"),
+    "n_elements": (20, "-", "beam finite elements"),
+    "bending_modes": (3, "-", "in-plane bending modes kept (at most 2·n_elements)"),
+    "axial_modes": (1, "-", "axial modes kept (at most n_elements)"),
+}
+
+#: The rule of each parameter: what it is and the bound of its value (``mbs.app.usage.Rule``);
+#: parameters whose default is an int take whole numbers, "1/0" marks a flag.
+RULES = {
+    "omega_s": Rule("speed", None),
+    "period": Rule("time", POSITIVE),
+    "stiffening": Rule("flag", None),
+    "length": Rule("length", POSITIVE),
+    "EA": Rule("axial stiffness", POSITIVE),
+    "EI": Rule("bending stiffness", POSITIVE),
+    "rhoA": Rule("mass per length", POSITIVE),
+    "n_elements": Rule("count", at_least(1)),
+    "bending_modes": Rule("count", at_least(1)),
+    "axial_modes": Rule("count", at_least(0)),
+}
+
+#: Units and meaning of the figures of :func:`summary` (``mbs run`` prints them so).
+FIGURES = {
+    "omega_s": ("rad/s", "final hub speed Ωs"),
+    "stiffening": ("-", "geometric stiffening on"),
+    "tip_transverse_min": ("m", "smallest transverse tip deflection (rotating frame)"),
+    "tip_transverse_max": ("m", "largest transverse tip deflection (rotating frame)"),
+    "tip_transverse_final": ("m", "transverse tip deflection at the end"),
+    "tip_transverse_late_amplitude": ("m", "peak |transverse tip deflection| from T + 5 s on"),
+    "tip_axial_final": ("m", "axial tip displacement at the end"),
+    "hub_torque_max": ("N·m", "peak hub torque of the prescribed spin-up"),
+    "t_reached": ("s", "time reached"),
 }
 
 SCENARIOS = {
@@ -54,17 +85,37 @@ def _beam(p: dict):
                       modes={"bend_y": int(p["bending_modes"]), "axial": int(p["axial_modes"])})
 
 
-def build(**params) -> mbs.Model:
-    """The hub (prescribed angle ``hub``) and the modal beam ``beam`` along the hub's x axis."""
+def _check(params: dict) -> dict:
+    """Defaults updated by ``params`` (as floats), each checked against ``RULES``: finite,
+    whole numbers for the counts, 0 or 1 for the flag, the bound, and no more modes than the
+    elements give. Raises ModelError naming the parameter."""
     p = {k: v[0] for k, v in PARAMETERS.items()}
     for k, v in params.items():
         if k not in PARAMETERS:
             raise mbs.ModelError(f"rotating_beam: unknown parameter {k!r}. "
                                  f"Valid parameters: {list(PARAMETERS)}")
         p[k] = float(v)
-    for k in ("length", "EA", "EI", "rhoA", "period"):
-        if not p[k] > 0:
-            raise mbs.ModelError(f"rotating_beam: parameter {k} must be > 0, got {p[k]}")
+    for k, (default, unit, _) in PARAMETERS.items():
+        x, bound = float(p[k]), RULES[k].model
+        if not math.isfinite(x):
+            raise mbs.ModelError(f"rotating_beam: parameter {k} must be finite, got {x}")
+        if is_flag(default, unit) and x not in (0.0, 1.0):
+            raise mbs.ModelError(f"rotating_beam: parameter {k} must be 0 or 1, got {x}")
+        if is_integer(default, unit) and not x.is_integer():
+            raise mbs.ModelError(f"rotating_beam: parameter {k} must be an integer, got {x}")
+        if bound is not None and not bound.holds(x):
+            raise mbs.ModelError(f"rotating_beam: parameter {k} must be {bound.text}, got {x}")
+        p[k] = x
+    for k, most in (("bending_modes", 2 * p["n_elements"]), ("axial_modes", p["n_elements"])):
+        if p[k] > most:
+            raise mbs.ModelError(f"rotating_beam: parameter {k} = {p[k]:g} exceeds the "
+                                 f"{most:g} modes of n_elements = {p['n_elements']:g}")
+    return p
+
+
+def build(**params) -> mbs.Model:
+    """The hub (prescribed angle ``hub``) and the modal beam ``beam`` along the hub's x axis."""
+    p = _check(params)
     beam = _beam(p)
     flex = flexible_body_from_beam("beam", beam, stiffening=bool(p["stiffening"]))
     m = mbs.Model("rotating_beam")

@@ -39,6 +39,26 @@ def test_run_writes_result_summary_and_plot(tmp_path):
     with np.load(out / "result.npz") as z:
         for key in ("t", "q", "qd", "qdd", "coord_names"):
             assert key in z.files
+    # figures print with units, to 5 significant digits; Ω stays below ω1 for 3 s at tau = 2
+    lines = {line.split("=")[0].strip(): line.split("=", 1)[1].split()
+             for line in p.stdout.splitlines() if " = " in line}
+    assert lines["omega_final"][:2] == [f"{summary['omega_final']:.5g}", "rad/s"]
+    assert summary["time_to_pass_omega1"] is None
+    assert lines["time_to_pass_omega1"][:2] == ["not", "reached"]
+    assert "None" not in p.stdout
+
+
+def test_earthquake_run_prints_the_base_loads(tmp_path):
+    out = tmp_path / "quake"
+    p = run_cli("run", "rotor_column", "--scenario", "earthquake", "--t-end", "1", "--out",
+                str(out), "--no-progress", "--no-plots", "--no-viewer")
+    assert p.returncode == 0, p.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    shear = next(line for line in p.stdout.splitlines() if "peak_base_shear" in line)
+    moment = next(line for line in p.stdout.splitlines() if "peak_overturning_moment" in line)
+    assert f"({summary['peak_base_shear'][0]:.0f}, " in shear and ") N " in shear
+    assert summary["peak_base_shear"][0] > 1e5
+    assert ") N·m " in moment
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -9,6 +9,15 @@ A model is a module that exposes:
 - optional hooks: ``prepare(model, scenario, params)`` (e.g. prescribe ground motion),
   ``summary(result, params, scenario) -> dict`` (key figures),
   ``plots(result, params, scenario, outdir) -> list[path]``, ``analytic(params) -> dict``
+- optional ``RULES``: name → :class:`mbs.app.usage.Rule` (what the parameter is, the bound of
+  its value in the engine model and, when stricter, in the analytical model); ``mbs run`` and
+  ``mbs analytic`` check every ``--set`` value against it before building anything, and also
+  check, from the parameter's default, that it is finite, a whole number when the default is
+  an int, 0 or 1 when the default is a bool or the unit is "1/0"
+- optional ``FIGURES``: summary key → (unit, description[, what None means]); ``mbs run``
+  prints the summary's figures with them (a figure without an entry prints without a unit)
+- optional ``PAPER_DATA``: name → (value, unit, description) of fixed data that the analytical
+  model takes but ``--set`` does not (``mbs`` says so when one is set)
 - optional ``SUMMARY_KEYS``: a tuple of summary keys; the first names the numeric figure that
   a sweep maps by default (``mbs sweep`` without ``--figure``), the second a boolean figure
   that the map marks with a cross (e.g. ``("omega_final", "captured")``). Without it a sweep

@@ -649,24 +649,35 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``sweep`` command to an ``argparse`` sub-parser set and return its parser."""
     p = subparsers.add_parser(
         "sweep", help="run a scenario over a grid of parameter values, in parallel",
-        description="Run a scenario for every combination of grid values (full factorial); "
+        description="Run a scenario for every combination of grid values (full factorial);\n"
                     "resumes from DIR/cases.jsonl; writes DIR/sweep.csv and DIR/sweep.png.")
-    p.add_argument("model", help="a model name, a module name or a model file (.py)")
+    p.add_argument("model", metavar="MODEL",
+                   help="a built-in model's name (mbs models lists them), a module name or a "
+                        "model file (./my_model.py); `%(prog)s MODEL --help` lists the model's "
+                        "parameters and scenarios")
     p.add_argument("--grid", action="append", default=[], required=True,
                    metavar="KEY=START:STOP:N|KEY=v1,v2,...",
-                   help="a grid key: N values from START to STOP, or a list (repeatable)")
-    p.add_argument("--scenario")
-    p.add_argument("--t-end", type=float, help="end time of every case [s]")
-    p.add_argument("--workers", type=int,
-                   help="local worker processes (default: the CPUs; 0: run in this process)")
+                   help="a grid key: N values from START to STOP (ends included), or a list, "
+                        "in the parameter's unit (repeatable, at least one; the last varies "
+                        "fastest)")
+    p.add_argument("--scenario", metavar="NAME",
+                   help="the scenario of every case (default: the model's first)")
+    p.add_argument("--t-end", type=float, metavar="T",
+                   help="end time of every case [s] (default: the scenario's t_end)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes (default: the usable CPUs; 0: run in this "
+                        "process)")
     p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="dask.distributed scheduler, e.g. tcp://127.0.0.1:8786")
+                   help="run the cases on this dask.distributed scheduler, e.g. "
+                        "tcp://127.0.0.1:8786 (default: local processes)")
     p.add_argument("--out", metavar="DIR",
-                   help="output directory (default out/MODEL/sweep-SCENARIO)")
+                   help="output directory, also where an interrupted sweep resumes "
+                        "(default: out/MODEL/sweep-SCENARIO)")
     p.add_argument("--figure", metavar="NAME",
                    help="key figure to map (default: the first of the model's SUMMARY_KEYS "
                         "when reported, else the first numeric figure)")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress lines on stderr (default: printed)")
     return p
 
 

@@ -1,17 +1,63 @@
-"""What the command line shares: its exit codes, its one-line usage error, and value parsing.
+"""What the command line shares: its exit codes, its one-line usage error, the parameter rules
+that models state, the check of a ``--set`` value, and how a key figure prints.
 
-A leaf module: the CLI, the sweeps and the viewer command import it, and it imports nothing of
-``mbs``.
+A leaf module: the CLI, the sweeps, the viewer command and the models' parameter tables import
+it, and it imports nothing of ``mbs``.
+
+A model's ``RULES`` table maps a parameter name to a :class:`Rule`: what the quantity is, and
+the :class:`Bound` its value must meet in the engine model (and, when stricter, in the
+analytical model). Whether a value must be an integer or a flag follows from the parameter's
+default (see :func:`check_setting`).
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
 EXIT_USAGE = 2
 EXIT_FAILED = 1
+
+#: The unit of a flag parameter (0 or 1) in a model's ``PARAMETERS`` table.
+FLAG_UNIT = "1/0"
+#: Units that name no physical unit (a dimensionless number, a flag, a file path, text).
+NO_UNITS = frozenset({"", "-", FLAG_UNIT, "path"})
 
 
 class UsageError(Exception):
     """A one-line user error (exit code 2)."""
+
+
+class Bound(NamedTuple):
+    """A bound on a value: its text in messages (ASCII and as the engine writes it) and test."""
+
+    ascii: str
+    text: str
+    holds: Callable[[float], bool]
+
+
+POSITIVE = Bound("> 0", "> 0", lambda v: v > 0.0)
+NON_NEGATIVE = Bound(">= 0", "≥ 0", lambda v: not v < 0.0)
+
+
+def at_least(low: float) -> Bound:
+    """The bound value ≥ ``low`` (e.g. the smallest count of elements or modes)."""
+    return Bound(f">= {low:g}", f"≥ {low:g}", lambda v: not v < low)
+
+
+class Rule(NamedTuple):
+    """What a quantity is and the bound its value meets (None: any finite number).
+
+    ``model`` is the bound in the engine model (``build``); ``analysis`` the bound in the
+    analytical model when it differs (None: the engine model's); ``note`` a remark that error
+    messages add after the bound (e.g. "0: the rotor is a rigid disc").
+    """
+
+    what: str
+    model: Bound | None
+    analysis: Bound | None = None
+    note: str = ""
 
 
 def parse_value(text: str):
@@ -26,3 +72,95 @@ def parse_value(text: str):
     except ValueError:
         pass
     return text
+
+
+def has_unit(unit: str) -> bool:
+    """Whether ``unit`` is a physical unit worth printing (not "-", "1/0", "path" or empty)."""
+    return unit not in NO_UNITS
+
+
+def is_flag(default: Any, unit: str) -> bool:
+    """Whether a parameter is a flag (0 or 1): its default is a bool or its unit is "1/0"."""
+    return isinstance(default, bool) or unit == FLAG_UNIT
+
+
+def is_integer(default: Any, unit: str) -> bool:
+    """Whether a parameter takes whole numbers: its default is an int (and it is no flag)."""
+    return isinstance(default, int) and not is_flag(default, unit)
+
+
+def check_setting(name: str, text: str, default: Any, unit: str, bound: Bound | None = None,
+                  note: str = "") -> Any:
+    """The value of ``--set name=text`` for a parameter of default ``default`` and ``unit``.
+
+    A text default takes the text as it is. Otherwise the value must be a number (true/false,
+    yes/no, on/off read as 1/0), finite, 0 or 1 for a flag (see :func:`is_flag`), a whole
+    number for an integer (see :func:`is_integer`), and meet ``bound``; it is returned as the
+    default's type (bool, int or float). Raises :class:`UsageError` naming the parameter, its
+    unit and the valid range.
+    """
+    if isinstance(default, str):
+        return text.strip()
+    shown = text.strip()
+    value = parse_value(text)
+    real_unit = has_unit(unit)
+    if not isinstance(value, float):
+        where = f" in {unit}" if real_unit else ""
+        raise UsageError(f"parameter {name} needs a number{where}, got {shown!r}")
+    extra = f" ({note})" if note else ""
+    if is_flag(default, unit):
+        if value not in (0.0, 1.0):
+            raise UsageError(f"parameter {name} must be 0 or 1 (also true/false, on/off, "
+                             f"yes/no){extra}, got {shown}")
+        return type(default)(value)
+    limit = f" {bound.text}" if bound is not None else ""
+    if is_integer(default, unit):
+        if not (math.isfinite(value) and value.is_integer()):
+            raise UsageError(f"parameter {name} must be an integer{limit}{extra}, got {shown}")
+    elif not math.isfinite(value):
+        if bound is not None:
+            what = f"{limit} {unit}" if real_unit else limit
+        else:
+            what = f" (in {unit})" if real_unit else ""
+        raise UsageError(f"parameter {name} must be a finite number{what}{extra}, got {shown}")
+    if bound is not None and not bound.holds(value):
+        kind = "an integer " if is_integer(default, unit) else ""
+        what = f"{bound.text} {unit}" if real_unit else bound.text
+        raise UsageError(f"parameter {name} must be {kind}{what}{extra}, got {shown}")
+    return int(value) if is_integer(default, unit) else float(value)
+
+
+def format_number(value: float) -> str:
+    """A number to 5 significant digits (an int as it is; 10000 to 999999 to the unit, without
+    an exponent); nan and inf in words."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        return str(value)
+    value = float(value)
+    if math.isnan(value):
+        return "not a number"
+    if math.isinf(value):
+        return "infinite" if value > 0 else "-infinite"
+    if 1e4 <= abs(value) < 1e6:
+        return f"{value:.0f}"
+    return f"{value:.5g}"
+
+
+def format_figure(value: Any, unit: str = "", absent: str = "not reached") -> str | None:
+    """A key figure as it prints: a number to 5 significant digits with its unit, a short list
+    of numbers in brackets, a boolean as yes/no, None as ``absent``; None for a value that
+    does not print on one line (an array, a table)."""
+    if hasattr(value, "item") and getattr(value, "ndim", None) == 0:
+        value = value.item()
+    suffix = f" {unit}" if has_unit(unit) else ""
+    if value is None:
+        return absent
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, (int, float)):
+        return format_number(value) + suffix
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)) and 0 < len(value) <= 6 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+        return "(" + ", ".join(format_number(v) for v in value) + ")" + suffix
+    return None

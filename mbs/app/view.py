@@ -38,6 +38,11 @@ def _load_run(target: str):
     file = p / "result.npz" if p.is_dir() else p
     if not file.is_file():
         raise UsageError(f"no result.npz in directory {target}")
+    if file.suffix.lower() != ".npz":
+        hint = (f"; its run directory is {file.parent}"
+                if (file.parent / "result.npz").is_file() else "")
+        raise UsageError(f"{target} is not a result: mbs view wants a run directory (written "
+                         f"by mbs run) or a result.npz{hint}")
     try:
         result = Result.load(file)
     except Exception as exc:  # numpy/zip/json raise many types for a file that is not a result

@@ -16,9 +16,11 @@ Its potential is V = ½c1·q1² + ½c2·[(q2 − q1 − e·cos q4)² + (q3 − e
 equations are Eq. 3 with ξ = η = 0 (see ``eq3_rhs``). Parameters carry the corrected values of
 the paper's data (notably c2 = 4e5 N/m, not the printed 0.4e4). Gravity is left out, as in Eq. 3.
 
-``PARAMETERS`` and the rule each parameter must meet are defined once, in ``parameters`` (read
-also by the analytical model, ``equations``); ``SUMMARY_KEYS`` names the figures of
-:func:`summary` that a sweep reports by default.
+``PARAMETERS`` and the rule each parameter must meet (``RULES``) are defined once, in
+``parameters`` (read also by the analytical model, ``equations``), beside ``PAPER_DATA``, the
+fixed data of the paper that only the analytical model takes; ``FIGURES`` gives the unit and
+meaning of each figure of :func:`summary`, ``SUMMARY_KEYS`` the figures that a sweep reports by
+default.
 """
 
 from __future__ import annotations
@@ -33,11 +35,12 @@ from mbs.viz import geometry
 
 from . import equations
 from .column import column_figures
-from .parameters import M0_PER_TAU, PARAMETERS, SHARED_KEYS
+from .parameters import M0_PER_TAU, PAPER_DATA, PARAMETERS, RULES, SHARED_KEYS
 from .parameters import check_model_params as _check
 
-__all__ = ["COORDS", "PARAMETERS", "SCENARIOS", "SUMMARY_KEYS", "analytic", "build", "eq3_rhs",
-           "eq3_terms", "format_analytic", "omega1", "plots", "prepare", "summary"]
+__all__ = ["COORDS", "FIGURES", "PAPER_DATA", "PARAMETERS", "RULES", "SCENARIOS", "SUMMARY_KEYS",
+           "analytic", "build", "eq3_rhs", "eq3_terms", "format_analytic", "omega1", "plots",
+           "prepare", "summary"]
 
 
 SCENARIOS = {
@@ -65,6 +68,19 @@ COORDS = ("q1", "q2", "q3", "q4")
 #: Summary figures (keys of :func:`summary`) that a parameter sweep reports by default: the
 #: first is the figure plotted over the grid, the second the flag that marks a grid point.
 SUMMARY_KEYS = ("omega_final", "captured")
+
+#: Units and meaning of the figures of :func:`summary` (``mbs run`` prints them so); the third
+#: item, when given, says what an absent figure (None) means.
+FIGURES: dict[str, tuple[str, ...]] = {
+    "omega_final": ("rad/s", "rotor speed Ω at the end"),
+    "omega_1": ("rad/s", "first natural frequency ω1 (Eq. 4)"),
+    "max_abs_q1": ("m", "peak |q1|: stator (column top) displacement along X"),
+    "max_abs_q2": ("m", "peak |q2|: rotor mass-centre displacement along X"),
+    "max_abs_q3": ("m", "peak |q3|: rotor mass-centre displacement along Y"),
+    "max_rotor_relative_displacement": ("m", "peak rotor displacement relative to the stator"),
+    "time_to_pass_omega1": ("s", "when Ω first exceeds ω1", "not reached (Ω stays below ω1)"),
+    "captured": ("-", "whether Ω stayed below ω1 to the end (captured at the resonance)"),
+}
 
 
 def build(**params) -> mbs.Model:
@@ -237,9 +253,21 @@ def analytic(params: dict) -> dict:
     return res
 
 
+def _sections(params: dict) -> str:
+    """The analysis' inputs in two lines: the settable parameters, then the paper's fixed data
+    (``PAPER_DATA``: not parameters; ``--set`` does not take them)."""
+    settable = ", ".join(f"{k}={v:g}" for k, v in params.items() if k in PARAMETERS)
+    fixed = ", ".join(f"{k}={v:g} {PAPER_DATA[k][1]}" for k, v in params.items()
+                      if k in PAPER_DATA)
+    return (f"  parameters (--set NAME=VALUE): {settable}\n"
+            f"  paper data (fixed, not parameters): {fixed}")
+
+
 def format_analytic(result: dict) -> str:
-    """Human-readable text of :func:`analytic`."""
-    text = equations.format_report(result)
+    """Human-readable text of :func:`analytic`: the inputs in two sections (parameters, fixed
+    paper data), then the report of :func:`equations.format_report`."""
+    text = "\n".join(_sections(result["params"]) if line.startswith("  parameters: ") else line
+                     for line in equations.format_report(result).splitlines())
     if "fe" in result.get("omega_col", {}):
         w = result["omega_col"]["fe"]
         text += (f"\nColumn as beam finite elements (mbs.fem, 40 elements): omega_col = "

@@ -6,9 +6,10 @@
 - ``PAPER_DATA``: further data of the paper that only the analytical model takes (the torque
   scale of Eq. 9 and the steel column that feeds the Eq. 1–2 report), same form. The engine
   model fixes M0 = ``M0_PER_TAU``·τ and takes ``m1`` and ``c1`` directly instead.
-- ``RULES``: one rule per name of both tables: what the quantity is (named in error messages)
-  and the bound its value must meet in the engine model and in the analytical model (which
-  needs more: e.g. dampers > 0, since an undamped resonance has no steady state).
+- ``RULES``: one rule (``mbs.app.usage.Rule``) per name of both tables: what the quantity is
+  (named in error messages) and the bound its value must meet in the engine model and in the
+  analytical model (which needs more: e.g. dampers > 0, since an undamped resonance has no
+  steady state); ``mbs run`` and ``mbs analytic`` check ``--set`` values against it.
 - ``PRINTED``: numbers printed in the paper, for comparison with the computed ones.
 
 Derived figures (the column's reduced mass, the spectrum, ...) are computed, never set: see
@@ -18,11 +19,12 @@ Derived figures (the column's reduced mass, the spectrum, ...) are computed, nev
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from mbs.app.usage import NON_NEGATIVE, POSITIVE, Rule
 from mbs.base.errors import ModelError
 
 #: Constant driving torque per unit drive level [N·m]: M0 = 300·τ (Eq. 9).
@@ -70,26 +72,6 @@ PRINTED: dict[str, float] = {
 }
 
 
-class Bound(NamedTuple):
-    """A bound on a value: its text in messages (ASCII and as the engine writes it) and test."""
-
-    ascii: str
-    text: str
-    holds: Callable[[float], bool]
-
-
-POSITIVE = Bound("> 0", "> 0", lambda v: v > 0.0)
-NON_NEGATIVE = Bound(">= 0", "≥ 0", lambda v: not v < 0.0)
-
-
-class Rule(NamedTuple):
-    """What a quantity is, and the bound (None: any number) it meets in each model."""
-
-    what: str
-    model: Bound | None  # engine model (``rotor_column.build``)
-    analysis: Bound | None  # analytical model (``equations``)
-
-
 RULES: dict[str, Rule] = {
     "m1": Rule("mass", POSITIVE, POSITIVE),
     "m2": Rule("mass", POSITIVE, POSITIVE),
@@ -118,8 +100,8 @@ RULES: dict[str, Rule] = {
 def check_model_params(params: Mapping[str, Any]) -> dict[str, float]:
     """The engine model's parameters: ``PARAMETERS`` defaults updated by ``params`` (as floats).
 
-    Raises ModelError naming an unknown parameter or one that breaks its ``RULES[name].model``
-    bound.
+    Raises ModelError naming an unknown parameter, one that is not finite or one that breaks
+    its ``RULES[name].model`` bound.
     """
     p = {k: v[0] for k, v in PARAMETERS.items()}
     for k, v in params.items():
@@ -128,6 +110,8 @@ def check_model_params(params: Mapping[str, Any]) -> dict[str, float]:
                              f"Valid parameters: {list(PARAMETERS)}")
         p[k] = float(v)
     for k, value in p.items():
+        if not math.isfinite(value):
+            raise ModelError(f"rotor_column: parameter {k} must be finite, got {value}")
         bound = RULES[k].model
         if bound is not None and not bound.holds(value):
             raise ModelError(f"rotor_column: parameter {k} must be {bound.text}, got {value}")
@@ -191,10 +175,9 @@ def _check_number(name: str, value: Any) -> float:
     if not math.isfinite(value):
         raise ValueError(f"parameter '{name}' must be finite; got {value}")
     rule = RULES[name]
-    if rule.analysis is not None and not rule.analysis.holds(value):
-        raise ValueError(
-            f"parameter '{name}' ({rule.what}) must be {rule.analysis.ascii}; got {value}"
-        )
+    bound = rule.analysis or rule.model
+    if bound is not None and not bound.holds(value):
+        raise ValueError(f"parameter '{name}' ({rule.what}) must be {bound.ascii}; got {value}")
     return value
 
 

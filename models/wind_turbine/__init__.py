@@ -55,13 +55,14 @@ in multi-blade coordinates, frequency responses from ground acceleration. ``docs
 has the parameters, the checks and the figures; ``python -m mbs.models.wind_turbine --out DIR``
 writes the figures.
 
-The package: ``parameters`` (PARAMETERS, SCENARIOS, their checks, the record), ``components``
-(blade and tower from beam finite elements, the rotor's mass budget), ``assembly`` (``build``,
-``prepare``, ``compiled``), ``outputs`` (``sensors``, ``summary``), ``reduction`` (the Fig. 1c
-equivalent), ``linear`` (modes, Campbell diagram, frequency responses, ``analytic``) and
-``figures`` (``plots`` and the figures of the linear analysis). This module is the model of the
-registry (``mbs.app.registry``): it exposes ``build``, ``PARAMETERS``, ``SCENARIOS`` and the hooks
-``prepare``, ``summary``, ``plots`` and ``analytic``.
+The package: ``parameters`` (PARAMETERS with their RULES, SCENARIOS, the FIGURES of the
+summary, the checks, the record), ``components`` (blade and tower from beam finite elements, the
+rotor's mass budget), ``assembly`` (``build``, ``prepare``, ``compiled``), ``outputs``
+(``sensors``, ``summary``), ``reduction`` (the Fig. 1c equivalent), ``linear`` (modes, Campbell
+diagram, frequency responses, ``analytic``) and ``figures`` (``plots`` and the figures of the
+linear analysis). This module is the model of the registry (``mbs.app.registry``): it exposes
+``build``, ``PARAMETERS``, ``RULES``, ``SCENARIOS``, ``FIGURES`` and the hooks ``prepare``,
+``summary``, ``plots`` and ``analytic``.
 """
 
 from __future__ import annotations
@@ -79,13 +80,23 @@ from .linear import (
     standstill,
 )
 from .outputs import sensors, summary
-from .parameters import G_PAPER, PARAMETERS, R_TOWER, SCENARIOS, check_params, load_record
+from .parameters import (
+    FIGURES,
+    G_PAPER,
+    PARAMETERS,
+    R_TOWER,
+    RULES,
+    SCENARIOS,
+    check_params,
+    load_record,
+)
 from .reduction import equivalent_rotor_column, reduced_model
 
 __all__ = [
-    "G_PAPER", "PARAMETERS", "R_TOWER", "SCENARIOS", "analytic", "blade_axes", "blade_beam",
-    "build", "campbell", "check_params", "component_frequencies", "compiled",
-    "equivalent_rotor_column", "format_analytic", "ground_frf", "label_modes", "load_record",
-    "plot_campbell", "plot_frf", "plots", "prepare", "reduced_model", "rotor_properties",
-    "sensors", "standstill", "steady_speed", "summary", "tower_beam", "tower_body",
+    "FIGURES", "G_PAPER", "PARAMETERS", "RULES", "R_TOWER", "SCENARIOS", "analytic",
+    "blade_axes", "blade_beam", "build", "campbell", "check_params", "compiled",
+    "component_frequencies", "equivalent_rotor_column", "format_analytic", "ground_frf",
+    "label_modes", "load_record", "plot_campbell", "plot_frf", "plots", "prepare",
+    "reduced_model", "rotor_properties", "sensors", "standstill", "steady_speed", "summary",
+    "tower_beam", "tower_body",
 ]

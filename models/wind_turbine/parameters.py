@@ -1,4 +1,5 @@
-"""The wind turbine's parameters and scenarios, their checks, and the accelerogram record."""
+"""The wind turbine's parameters, their rules and checks, its scenarios and key figures, and the
+accelerogram record."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 import mbs
+from mbs.app.usage import NON_NEGATIVE, POSITIVE, Rule, at_least, has_unit, is_flag, is_integer
 from mbs.excitation.accelerogram import UNIT_FACTORS, Accelerogram
 
 #: The paper's gravity constant G [m/s²] of the earthquake law 0.2·G·π·cos(π t).
@@ -89,20 +91,109 @@ SCENARIOS = {
 #: Tower body axes → world: body x (the beam axis) → Z, body y → X, body z → Y.
 R_TOWER = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
 
-_INTEGERS = {"tower_elements": 1, "tower_modes": 1, "blades": 0, "blade_elements": 1,
-             "blade_flap_modes": 0, "blade_edge_modes": 0}
-_FLAGS = ("tower_fore_aft", "lock_rotor", "rigid_blades")
-_POSITIVE = ("L", "D0", "rho", "E", "m_gondola", "m2", "J_C", "hub_radius", "blade_length",
-             "blade_rhoA", "blade_EI_flap", "blade_EI_edge", "blade_EA", "blade_GJ",
-             "blade_rhoJ")
-_NON_NEGATIVE = ("D1", "J_gondola_x", "J_gondola_y", "J_gondola_z", "e", "c2", "b2", "tau",
-                 "k_d", "k_c", "zeta_tower", "zeta_blade", "quake_start", "quake_g",
-                 "quake_duration", "record_scale")
-_STRINGS = ("record", "record_units")
+#: The rule of each parameter (``mbs.app.usage.Rule``): what it is and the bound of its value.
+#: Parameters whose default is an int take whole numbers, those of unit "1/0" are flags (0 or
+#: 1); ``mbs run`` checks ``--set`` values against this table, :func:`check_params` every value.
+RULES: dict[str, Rule] = {
+    "L": Rule("length", POSITIVE),
+    "D0": Rule("diameter", POSITIVE),
+    "D1": Rule("diameter", NON_NEGATIVE),
+    "rho": Rule("density", POSITIVE),
+    "E": Rule("Young's modulus", POSITIVE),
+    "tower_elements": Rule("count", at_least(1)),
+    "tower_modes": Rule("count", at_least(1)),
+    "tower_fore_aft": Rule("flag", None),
+    "zeta_tower": Rule("damping ratio", NON_NEGATIVE),
+    "m_gondola": Rule("mass", POSITIVE),
+    "J_gondola_x": Rule("inertia", NON_NEGATIVE),
+    "J_gondola_y": Rule("inertia", NON_NEGATIVE),
+    "J_gondola_z": Rule("inertia", NON_NEGATIVE),
+    "m2": Rule("mass", POSITIVE),
+    "J_C": Rule("inertia", POSITIVE),
+    "e": Rule("eccentricity", NON_NEGATIVE),
+    "c2": Rule("stiffness", NON_NEGATIVE),
+    "b2": Rule("damping coefficient", NON_NEGATIVE),
+    "overhang": Rule("length", None),
+    "tau": Rule("drive level", NON_NEGATIVE),
+    "k_d": Rule("torque coefficient", NON_NEGATIVE),
+    "k_c": Rule("torque coefficient", NON_NEGATIVE),
+    "omega0": Rule("initial speed", None),
+    "lock_rotor": Rule("flag", None),
+    "blades": Rule("count", at_least(0), note="0: the rotor is a rigid disc"),
+    "rigid_blades": Rule("flag", None),
+    "hub_radius": Rule("length", POSITIVE),
+    "blade_length": Rule("length", POSITIVE),
+    "blade_rhoA": Rule("mass per length", POSITIVE),
+    "blade_EI_flap": Rule("bending stiffness", POSITIVE),
+    "blade_EI_edge": Rule("bending stiffness", POSITIVE),
+    "blade_EA": Rule("axial stiffness", POSITIVE),
+    "blade_GJ": Rule("torsional stiffness", POSITIVE),
+    "blade_rhoJ": Rule("rotary inertia per length", POSITIVE),
+    "blade_elements": Rule("count", at_least(1)),
+    "blade_flap_modes": Rule("count", at_least(0)),
+    "blade_edge_modes": Rule("count", at_least(0)),
+    "zeta_blade": Rule("damping ratio", NON_NEGATIVE),
+    "quake_start": Rule("time", NON_NEGATIVE),
+    "quake_g": Rule("earthquake level", NON_NEGATIVE),
+    "quake_duration": Rule("time", NON_NEGATIVE),
+    "record": Rule("file", None),
+    "record_units": Rule("units", None),
+    "record_scale": Rule("factor", NON_NEGATIVE),
+}
+
+#: Units and meaning of the key figures of ``summary`` (``mbs run`` prints them so); the third
+#: item, when given, says what an absent figure (None) means.
+FIGURES: dict[str, tuple[str, ...]] = {
+    "omega_final": ("rad/s", "rotor speed at the end"),
+    "omega_max": ("rad/s", "largest rotor speed"),
+    "omega_largest_drop": ("rad/s", "largest drop of the speed below its running maximum"),
+    "omega_1_equivalent": ("rad/s", "ω1 of the equivalent Fig. 1c system"),
+    "time_to_pass_omega_1": ("s", "when the speed first passes ω1",
+                             "not reached (the speed stays below ω1)"),
+    "max_tower_top_x": ("m", "peak tower-top displacement along X (side–side)"),
+    "max_tower_top_y": ("m", "peak tower-top displacement along Y (fore–aft)"),
+    "max_rotor_displacement_x": ("m", "peak rotor-centre displacement along X"),
+    "max_rotor_displacement": ("m", "peak rotor-centre displacement"),
+    "max_blade_flap": ("m", "peak flapwise blade-tip deflection"),
+    "max_blade_edge": ("m", "peak edgewise blade-tip deflection"),
+    "max_base_shear_x": ("N", "peak base shear along X (reaction of ground.x)"),
+    "max_base_shear_y": ("N", "peak base shear along Y (reaction of ground.y)"),
+    "max_overturning_moment_x": ("N·m", "peak overturning moment about X"),
+    "max_overturning_moment_y": ("N·m", "peak overturning moment about Y"),
+    "ground_displacement_final": ("m", "ground displacement along X at the end"),
+}
 
 
 def error(message: str) -> mbs.ModelError:
     return mbs.ModelError(f"wind_turbine: {message}")
+
+
+def _checked_number(name: str, v, default, unit: str) -> float | int:
+    """The value ``v`` of the numeric parameter ``name``, converted (an int for integers and
+    flags) and checked against ``RULES[name]``; ModelError naming the parameter and the rule."""
+    if isinstance(v, bool):
+        v = int(v)
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        where = f" in {unit}" if has_unit(unit) else ""
+        raise error(f"parameter {name} must be a number{where}, got {v!r}") from None
+    if not math.isfinite(x):
+        raise error(f"parameter {name} must be finite, got {x}")
+    rule = RULES[name]
+    note = f" ({rule.note})" if rule.note else ""
+    whole = is_integer(default, unit)
+    if is_flag(default, unit):
+        if x not in (0.0, 1.0):
+            raise error(f"parameter {name} must be 0 or 1, got {v!r}")
+        return int(x)
+    if whole and not x.is_integer():
+        raise error(f"parameter {name} must be an integer, got {v!r}")
+    if rule.model is not None and not rule.model.holds(x):
+        kind = "an integer " if whole else ""
+        shown = f"{rule.model.text} {unit}" if has_unit(unit) else rule.model.text
+        raise error(f"parameter {name} must be {kind}{shown}{note}, got {int(x) if whole else x}")
+    return int(x) if whole else x
 
 
 def check_params(params: dict) -> dict:
@@ -113,37 +204,13 @@ def check_params(params: dict) -> dict:
         if k not in PARAMETERS:
             raise error(f"unknown parameter {k!r}. Valid parameters: {list(PARAMETERS)}")
         p[k] = v
-    for k in PARAMETERS:
-        if k in _STRINGS:
+    for k, (default, unit, _) in PARAMETERS.items():
+        if isinstance(default, str):
             if not isinstance(p[k], (str, Path)):
                 raise error(f"parameter {k} must be text, got {p[k]!r}")
             p[k] = str(p[k])
             continue
-        v = p[k]
-        if isinstance(v, bool):
-            v = int(v)
-        try:
-            x = float(v)
-        except (TypeError, ValueError):
-            raise error(f"parameter {k} must be a number ({PARAMETERS[k][1]}), "
-                        f"got {v!r}") from None
-        if not math.isfinite(x):
-            raise error(f"parameter {k} must be finite, got {x}")
-        if k in _INTEGERS or k in _FLAGS:
-            if not x.is_integer():
-                what = "0 or 1" if k in _FLAGS else "an integer"
-                raise error(f"parameter {k} must be {what}, got {v!r}")
-            x = int(x)
-            if k in _FLAGS and x not in (0, 1):
-                raise error(f"parameter {k} must be 0 or 1, got {x}")
-            if k in _INTEGERS and x < _INTEGERS[k]:
-                note = " (0: the rotor is a rigid disc)" if k == "blades" else ""
-                raise error(f"parameter {k} must be an integer ≥ {_INTEGERS[k]}{note}, got {x}")
-        elif k in _POSITIVE and not x > 0:
-            raise error(f"parameter {k} must be > 0 {PARAMETERS[k][1]}, got {x}")
-        elif k in _NON_NEGATIVE and x < 0:
-            raise error(f"parameter {k} must be ≥ 0 {PARAMETERS[k][1]}, got {x}")
-        p[k] = x
+        p[k] = _checked_number(k, p[k], default, unit)
     if not p["D1"] < p["D0"]:
         raise error(f"parameter D1 (inner diameter) must be smaller than D0 = {p['D0']} m, "
                     f"got {p['D1']}")
