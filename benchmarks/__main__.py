@@ -9,7 +9,8 @@ Everything runs in one process, each engine after its JIT warm-up, side by side:
 2. ``wind_turbine`` earthquake (10 s), when that model imports: explicit dopri5 and dop853
    against implicit generalized-α at the accuracy of :mod:`benchmarks.bench_wind_turbine`;
 3. forward dynamics of N-link chains, mbs against Pinocchio (:mod:`benchmarks.bench_chain`);
-4. start-up: import, JIT compile cold and warm, a whole job (:mod:`benchmarks.bench_startup`).
+4. start-up: import, JIT compile cold and warm, a whole job (:mod:`benchmarks.bench_startup`);
+5. the export of the offline viewer page of a 20 s, 200 Hz run (:mod:`benchmarks.bench_viewer`).
 
 The Markdown report (machine, versions, the tables and each target stated as reached or not)
 is printed and, with ``--out``, written. ``--quick`` shortens everything (one timing repeat, a
@@ -27,7 +28,7 @@ import numpy as np
 
 import mbs
 
-from . import bench_chain, bench_peers, bench_rotor_column, bench_startup
+from . import bench_chain, bench_peers, bench_rotor_column, bench_startup, bench_viewer
 from .common import machine, peer_versions, table, time_rows
 
 COLUMNS = ["model", "integrator", "setting", "wall [s]", "× real time", "steps", "rhs evals",
@@ -101,8 +102,10 @@ def _verdict(ok: bool) -> str:
     return "**reached**" if ok else "**not reached**"
 
 
-def targets(rotor_rows, peers, turbine_out, chain, startup) -> list[str]:
-    """One line per target: the figure, reached or not, and the figures that explain it."""
+def targets(rotor_rows, peers, turbine_out, chain, startup, viewer=None) -> list[str]:
+    """One line per target: the figure, reached or not, and the figures that explain it
+    (the viewer export's line when ``viewer``, :func:`benchmarks.bench_viewer.run`'s output, is
+    given)."""
     lines = []
     explicit = [r for r in rotor_rows if r["integrator"] in MBS_EXPLICIT]
     m = min(explicit, key=lambda r: r["wall [s]"])
@@ -175,6 +178,13 @@ def targets(rotor_rows, peers, turbine_out, chain, startup) -> list[str]:
         f"{startup['import']:.2f} s, kernels from the cache {startup['jit_warm']:.2f} s"
         + (f"; a cold cache costs {startup['jit_cold']:.0f} s of compilation once"
            if "jit_cold" in startup else "") + ").")
+    if viewer is not None:
+        (v,) = viewer["rows"]
+        lines.append(
+            f"- viewer page of the {v['export']} < {bench_viewer.TARGET_EXPORT:g} s: "
+            f"{v['wall [s]']:.2f} s — {_verdict(v['wall [s]'] < bench_viewer.TARGET_EXPORT)} "
+            f"({v['samples']} samples, {v['keyframes']} keyframes, a "
+            f"{v['page [MB]']:.1f} MB page).")
     return lines
 
 
@@ -189,6 +199,7 @@ def report(quick: bool = False) -> str:
     turbine_out = turbine(quick)
     chain = bench_chain.run(quick=quick)
     startup = bench_startup.run(quick, cold=not quick)
+    viewer = bench_viewer.run(quick)
 
     a = rotor["agreement"]
     out = [
@@ -203,7 +214,7 @@ def report(quick: bool = False) -> str:
         "",
         "## Targets",
         "",
-        *targets(rotor_rows, peers, turbine_out, chain, startup),
+        *targets(rotor_rows, peers, turbine_out, chain, startup, viewer),
         "",
         "## Time integration at equal accuracy",
         "",
@@ -251,7 +262,12 @@ def report(quick: bool = False) -> str:
             "## Start-up", "",
             "Fresh interpreters (subprocesses). JIT: the first build–compile–simulate of the "
             "rotor_column model in a process minus the second.", "",
-            table(bench_startup.rows(startup), ["start-up", "wall [s]", "target"]), ""]
+            table(bench_startup.rows(startup), ["start-up", "wall [s]", "target"]), "",
+            "## Viewer export", "",
+            "`mbs.viz.scene.export_result_html` of the rotor_column run-up (the page `mbs run` "
+            "writes; keyframes at 30 frames per second of playback), simulation excluded, "
+            f"{'one export' if quick else 'the best of 3'}.", "",
+            table(viewer["rows"], bench_viewer.COLUMNS), ""]
     return "\n".join(out)
 
 

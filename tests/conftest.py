@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import signal
 import socket
+import sys
 import time
 
 import numpy as np
@@ -127,9 +128,22 @@ def port_open(port: int, host: str = "127.0.0.1") -> bool:
         return s.connect_ex((host, port)) == 0
 
 
-def stop_live_server(proc, port: int) -> None:
-    """Ctrl-C a live viewer process: it must exit with 0 and close ``port`` within 5 s."""
-    proc.send_signal(signal.SIGINT)
+#: Starts the command that follows with SIGINT ignored (inherited through exec), as a launcher
+#: such as ``nohup`` or a CI runner may: Python then installs no KeyboardInterrupt handler.
+SIGINT_IGNORED = [sys.executable, "-c",
+                  "import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+                  "os.execv(sys.argv[1], sys.argv[1:])"]
+
+
+def launched(cmd: list[str], inherited: str) -> list[str]:
+    """``cmd`` as started with SIGINT's handling ``"default"`` or ``"ignored"``."""
+    return {"default": list(cmd), "ignored": [*SIGINT_IGNORED, *cmd]}[inherited]
+
+
+def stop_live_server(proc, port: int, sig: int = signal.SIGINT) -> None:
+    """Ctrl-C (or ``sig``) a live viewer process: it must exit with 0 and close ``port`` within
+    5 s."""
+    proc.send_signal(sig)
     assert proc.wait(timeout=20) == 0, proc.stderr.read()[-2000:]
     deadline = time.monotonic() + 5.0
     while port_open(port) and time.monotonic() < deadline:

@@ -19,7 +19,6 @@ import re
 import shutil
 import subprocess
 import sys
-import time
 import urllib.request
 from io import BytesIO
 from pathlib import Path
@@ -27,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import umsgpack
-from conftest import reap, stop_live_server
+from conftest import launched, reap, stop_live_server
 from scipy.special import ellipk
 
 import mbs
@@ -311,18 +310,15 @@ def test_result_must_match_the_model(rotor_run, pendulum_run) -> None:
         scene.result_animation(pendulum_run[0], rotor_run[1])
 
 
-def test_export_of_a_20_s_run_at_200_hz_is_fast(tmp_path) -> None:
+def test_export_of_a_20_s_run_at_200_hz_keeps_the_playback_keyframes(tmp_path) -> None:
+    """The page of a long, finely sampled run holds only the keyframes playback shows (its
+    export time is measured by ``python -m benchmarks.bench_viewer``)."""
     model = rotor_column.build()
     model.visuals.clear()
     cm = model.compile()
     r = mbs.simulate(cm, 20.0, dt_out=0.005, progress=False)
     assert r.t.size == 4001
-    walls = []
-    for _ in range(2):  # the better of two, on a machine others share
-        t0 = time.perf_counter()
-        path = scene.export_result_html(cm, r, tmp_path / "viewer.html")
-        walls.append(time.perf_counter() - t0)
-    assert min(walls) < 2.0, f"export took {walls} s"
+    path = scene.export_result_html(cm, r, tmp_path / "viewer.html")
     page = path.read_text()
     (cmd,) = [c for c in embedded_commands(page) if c["type"] == "set_animation"]
     # the generated shapes of the two bodies with mass, the 2 shaft points, the coils
@@ -580,8 +576,11 @@ def test_view_html_writes_the_page(run_dir, tmp_path) -> None:
         np.testing.assert_allclose(got, np.array(want), atol=1e-6, err_msg=name)
 
 
-def test_view_serves_live_and_stops_on_ctrl_c(run_dir) -> None:
-    cmd = [sys.executable, "-u", "-m", "mbs", "view", str(run_dir / "result.npz")]
+@pytest.mark.parametrize("inherited", ["default", "ignored"])
+def test_view_serves_live_and_stops_on_ctrl_c(run_dir, inherited) -> None:
+    """Ctrl-C stops ``mbs view`` also when it was started with SIGINT ignored."""
+    cmd = launched([sys.executable, "-u", "-m", "mbs", "view", str(run_dir / "result.npz")],
+                   inherited)
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     try:

@@ -3,7 +3,8 @@
 The synthetic scene moves on closed-form paths; every check compares what the page holds (or
 shows) with those formulas. Browser tests use the system Chromium through playwright and are
 skipped, with the reason, when either is missing. Set ``MBS_SCREENSHOT=path.png`` to keep a
-screenshot of the exported page.
+screenshot of the exported page, ``MBS_CONTROLS_SCREENSHOT=path.png`` one of its playback bar in
+use (``docs/img/viewer_controls.png`` was made so).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import math
 import os
 import re
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -24,7 +26,7 @@ import numpy as np
 import pytest
 import trimesh
 import umsgpack
-from conftest import axis_rotation, port_open, reap, stop_live_server
+from conftest import axis_rotation, launched, port_open, reap, stop_live_server
 from scipy.spatial.transform import Rotation
 
 from mbs.viz import geometry as g
@@ -215,6 +217,17 @@ def test_find_external_urls() -> None:
     assert any("img.example.org" in u for u in found)
     assert any("@import" in u for u in found)
     assert not any("w3.org" in u or "location.host" in u for u in found)
+
+
+def test_playback_controls_carry_the_time_mapping() -> None:
+    css, markup, script = v.playback_controls(0.5, 0.2)
+    assert 'data-time-origin="0.5"' in markup and 'data-speed="0.2"' in markup
+    assert "#mbs-controls" in css and "viewer.animator" in script
+    assert v.find_external_urls(css + markup + script) == []
+    with pytest.raises(ValueError, match="speed"):
+        v.playback_controls(0.0, 0.0)
+    with pytest.raises(ValueError, match="time_origin"):
+        v.playback_controls(math.nan)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -452,6 +465,123 @@ def test_looping_mode_shape_page_in_browser(browser, tmp_path) -> None:
     page.close()
 
 
+READOUT = re.compile(r"t = (-?\d+\.\d\d) s")
+
+
+def readout(page) -> float:
+    """The model time on the page's playback bar [s]."""
+    text = page.locator("#mbs-time").text_content()
+    match = READOUT.fullmatch(text)
+    assert match, f"read-out {text!r} is not 't = <seconds> s'"
+    return float(match[1])
+
+
+def wait_readout(page, condition: str, value: float) -> None:
+    """Wait (up to 20 s of the browser's time) until ``readout <condition> value``."""
+    page.wait_for_function(
+        f"""(v) => {{ const m = /^t = (-?[0-9.]+) s$/.exec(
+                document.getElementById('mbs-time').textContent);
+            return m !== null && parseFloat(m[1]) {condition} v; }}""",
+        arg=value,
+        timeout=20_000,
+    )
+
+
+def wait_frames(page, n: int = 10) -> None:
+    """Let the page draw ``n`` animation frames."""
+    page.evaluate(
+        """(n) => new Promise(r => { const f = k => k ? requestAnimationFrame(() => f(k - 1))
+                                                     : r(); f(n); })""",
+        n,
+    )
+
+
+def test_playback_bar_in_browser(browser, tmp_path) -> None:
+    """The page opens with a visible play/pause button, time slider and model-time read-out
+    that drive meshcat's animation: play advances the time, pause holds it, the slider seeks."""
+    T0, SPEED = 0.5, 0.2  # model time of the first frame [s]; playback at a fifth of real time
+    objects, anim = scene()
+    anim = v.Animation(anim.times + T0, anim.poses, anim.traces)
+    t_end = T0 + DT * (N_FRAMES - 1)
+    path = v.export_html(objects, anim, tmp_path / "controls.html", speed=SPEED)
+    page = browser.new_page(viewport={"width": 960, "height": 600})
+    log = PageLog(page, (path.as_uri(),))
+    page.goto(path.as_uri())
+    page.wait_for_function("() => window.viewer && viewer.animator.actions.length > 0")
+
+    bar = page.get_by_role("group", name="Playback")
+    slider = page.get_by_role("slider", name="Time")
+    assert bar.is_visible() and slider.is_visible()
+    box = bar.bounding_box()
+    assert box["y"] + box["height"] <= 600 and box["y"] > 300  # at the bottom, in view
+    # the slider spans the playback time: the model time divided by the speed
+    assert float(slider.evaluate("e => e.max")) == pytest.approx((t_end - T0) / SPEED, rel=1e-6)
+
+    def cart_x() -> float:
+        return page.evaluate(
+            "() => viewer.scene_tree.find(['meshcat', 'bodies', 'cart']).object.position.x"
+        )
+
+    # Autoplay: the button offers Pause. Pausing holds the time.
+    page.get_by_role("button", name="Pause").click()
+    play = page.get_by_role("button", name="Play")
+    assert play.is_visible()
+    assert page.evaluate("() => viewer.animator.playing") is False
+    held = readout(page)
+    page.wait_for_timeout(300)
+    wait_frames(page)
+    assert readout(page) == held
+
+    # The slider seeks: Home and End go to the first and last frame (model time on the
+    # read-out, the scene at the closed-form poses).
+    slider.press("Home")
+    assert readout(page) == pytest.approx(T0, abs=1e-9)
+    assert cart_x() == pytest.approx(exact_pose("cart", 0.0)[0, 3], abs=2e-6)
+    slider.press("End")
+    assert readout(page) == pytest.approx(round(t_end, 2), abs=1e-9)
+    assert cart_x() == pytest.approx(exact_pose("cart", t_end - T0)[0, 3], abs=2e-6)
+    # A click in the slider's middle seeks to about half way.
+    s_box = slider.bounding_box()
+    page.mouse.click(s_box["x"] + 0.5 * s_box["width"], s_box["y"] + 0.5 * s_box["height"])
+    middle = readout(page)
+    assert T0 + 0.4 * (t_end - T0) < middle < T0 + 0.6 * (t_end - T0)
+    tau = page.evaluate("() => viewer.animator.actions[0].time")
+    assert T0 + SPEED * tau == pytest.approx(middle, abs=0.006)
+
+    # Play from there: the read-out advances, read twice.
+    play.click()
+    assert page.get_by_role("button", name="Pause").is_visible()
+    wait_readout(page, ">", middle)
+    first = readout(page)
+    wait_readout(page, ">", first)
+    second = readout(page)
+    assert middle < first < second <= t_end
+    page.get_by_role("button", name="Pause").click()
+    held = readout(page)
+    assert held >= second
+    page.wait_for_timeout(300)
+    wait_frames(page)
+    assert readout(page) == held
+
+    # Play at the end starts again from the beginning.
+    slider.press("End")
+    play.click()
+    wait_readout(page, "<", t_end - 0.2)
+    page.get_by_role("button", name="Pause").click()
+
+    # The picture of the bar in use (docs/img/viewer_controls.png).
+    slider.press("Home")
+    for _ in range(20):
+        slider.press("ArrowRight")  # the range input's keyboard steps
+    slider.blur()
+    page.mouse.move(5, 5)  # no hover on the bar
+    render_settled(page)
+    if os.environ.get("MBS_CONTROLS_SCREENSHOT"):
+        Path(os.environ["MBS_CONTROLS_SCREENSHOT"]).write_bytes(page.screenshot())
+    assert log.page_errors == [] and log.console_errors == [] and log.foreign == []
+    page.close()
+
+
 # ---------------------------------------------------------------------------------------------
 # The live meshcat server
 # ---------------------------------------------------------------------------------------------
@@ -523,6 +653,14 @@ def test_live_page_gets_the_scene_over_websocket(browser) -> None:
             "() => viewer.animator.actions.map(a => a.getClip().tracks[0].times.length)"
         )
         assert keys == [10] * len(MOVING)
+        # The live page has the playback bar too.
+        slider = page.get_by_role("slider", name="Time")
+        assert page.get_by_role("group", name="Playback").is_visible()
+        assert page.get_by_role("button", name=re.compile("^(Play|Pause)$")).is_visible()
+        slider.press("End")
+        assert readout(page) == pytest.approx(round(DT * 9, 2), abs=1e-9)
+        slider.press("Home")
+        assert readout(page) == 0.0
         assert log.page_errors == [] and log.foreign == []
         assert log.websockets == ["ws://" + origin.split("//", 1)[1]]
         page.close()
@@ -553,10 +691,15 @@ serve_forever(objects, Animation(np.arange(5.0), {"cart": poses}))
 """
 
 
-def test_serve_forever_prints_url_and_stops_on_ctrl_c() -> None:
+@pytest.mark.parametrize(
+    "inherited, stop", [("default", "SIGINT"), ("ignored", "SIGINT"), ("ignored", "SIGTERM")]
+)
+def test_serve_forever_prints_url_and_stops_on_ctrl_c(inherited, stop) -> None:
+    """Ctrl-C (SIGINT) or SIGTERM stops the server with exit code 0, also when the process was
+    started with SIGINT ignored."""
     root = str(Path(__file__).resolve().parents[1])
     proc = subprocess.Popen(
-        [sys.executable, "-u", "-c", SERVE_FOREVER, root],
+        launched([sys.executable, "-u", "-c", SERVE_FOREVER, root], inherited),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -567,7 +710,7 @@ def test_serve_forever_prints_url_and_stops_on_ctrl_c() -> None:
         assert match, f"no URL in {line!r}; stderr: {proc.stderr.read() if proc.poll() else ''}"
         with urllib.request.urlopen(match[1], timeout=10) as r:
             assert r.status == 200
-        stop_live_server(proc, int(match[2]))
+        stop_live_server(proc, int(match[2]), getattr(signal, stop))
     finally:
         reap(proc)
 

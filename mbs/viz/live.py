@@ -2,13 +2,17 @@
 for, driven over ZeroMQ, stopped with its :class:`LiveViewer` (or when this process exits).
 
 :func:`serve` returns the :class:`LiveViewer` (``.url``, ``.close()``, a context manager);
-:func:`serve_forever` is the blocking form for a command line.
+:func:`serve_forever` is the blocking form for a command line, stopped by Ctrl-C (SIGINT) or
+SIGTERM whatever signal handling the process inherited. The server's page is meshcat's viewer
+with the playback bar of the exported page (:func:`~mbs.viz.html_export.playback_controls`).
 """
 
 from __future__ import annotations
 
+import html as html_lib
 import os
 import queue
+import signal
 import subprocess
 import sys
 import tempfile
@@ -16,7 +20,8 @@ import threading
 import time
 import weakref
 import webbrowser
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 import meshcat
@@ -25,18 +30,28 @@ import umsgpack
 import zmq
 
 from .animation import Animation, VisualObject, check_scene
+from .html_export import playback_controls
 from .to_meshcat import animation_to_meshcat
 
 __all__ = ["LiveViewer", "serve", "serve_forever"]
 
 # Runs in a child process: meshcat's server, with its web server bound to one address and both
 # ports chosen by the operating system (no race between choosing a free port and binding it).
+# The viewer page (meshcat's, with the playback bar) comes on standard input. SIGTERM and SIGINT
+# stop it cleanly, whatever handling it inherited.
 _SERVER_SCRIPT = r"""
 import os, signal, sys, threading, time
-import tornado.httpserver, tornado.netutil, zmq
+import tornado.httpserver, tornado.netutil, tornado.web, zmq
 from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
 host, port, url_host, parent = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
+page = sys.stdin.buffer.read()
+
+def stop(signum, frame):
+    raise SystemExit(0)
+
+signal.signal(signal.SIGTERM, stop)
+signal.signal(signal.SIGINT, stop)
 
 def watch_parent():
     # Exit when the process that started the server is gone, so no server is left behind.
@@ -46,9 +61,16 @@ def watch_parent():
 
 threading.Thread(target=watch_parent, daemon=True).start()
 
+class Page(tornado.web.RequestHandler):
+    def get(self):
+        self.set_header("Content-Type", "text/html; charset=utf-8")
+        self.set_header("Cache-Control", "no-store, no-cache, must-revalidate, max-age=0")
+        self.write(page)
+
 class Bridge(ZMQWebSocketBridge):
     def make_app(self):
         app = super().make_app()
+        app.add_handlers(r".*", [(r"/static/(?:index\.html)?", Page)])
         def listen(p, **kwargs):
             sockets = tornado.netutil.bind_sockets(p, address=host)
             server = tornado.httpserver.HTTPServer(app, **kwargs)
@@ -66,16 +88,47 @@ print("zmq_url=" + bridge.zmq_url)
 print("web_url=" + bridge.web_url)
 sys.stdout.flush()
 os.dup2(2, 1)
-
-def stop(signum, frame):
-    raise SystemExit(0)
-
-signal.signal(signal.SIGTERM, stop)
-try:
-    bridge.run()
-except KeyboardInterrupt:
-    pass
+bridge.run()
 """
+
+# The live viewer page: meshcat's own (its script from the server, then a websocket to the
+# server's host), with the playback bar.
+_LIVE_PAGE = """<!DOCTYPE html>
+<html>
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+body {{ margin: 0; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+{controls_css}
+</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+{controls_html}
+<script src="main.min.js"></script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+try {{
+  viewer.connect();
+}} catch (e) {{
+  console.info("Not connected to MeshCat websocket server: ", e);
+}}
+</script>
+<script>
+{controls_js}
+</script>
+</body>
+</html>
+"""
+
+
+def _live_page(title: str, time_origin: float, speed: float) -> bytes:
+    css, markup, script = playback_controls(time_origin, speed)
+    return _LIVE_PAGE.format(
+        title=html_lib.escape(title), controls_css=css, controls_html=markup, controls_js=script
+    ).encode("utf-8")
 
 
 class _ZmqWindow:
@@ -190,13 +243,15 @@ def serve(
     *,
     startup_timeout: float = 30.0,
     reply_timeout: float = 60.0,
+    title: str = "mbs viewer",
     **kw: Any,
 ) -> LiveViewer:
     """Start a meshcat server, load the scene into it and return a :class:`LiveViewer`.
 
     The web server listens on ``host`` only (loopback by default; ``"0.0.0.0"`` opts in to all
     interfaces) at ``port``, or at a free port the operating system picks when ``port`` is
-    ``None``. The control channel always listens on loopback.
+    ``None``. The control channel always listens on loopback. The page at ``url`` is meshcat's
+    viewer with a playback bar (play/pause, time slider, model time).
 
     Parameters
     ----------
@@ -210,10 +265,13 @@ def serve(
         Seconds to wait for the server to start.
     reply_timeout : float
         Seconds to wait for the server to acknowledge a command.
+    title : str
+        Page title.
     **kw
         Passed to :func:`animation_to_meshcat`.
     """
     objs = check_scene(objects, animation)
+    page = _live_page(title, float(animation.times[0]), kw.get("speed", 1.0))
     if not isinstance(host, str) or not host:
         raise ValueError(f"`host` must be a non-empty address string, got {host!r}")
     if port is None:
@@ -237,11 +295,16 @@ def serve(
             url_host,
             str(os.getpid()),
         ],
-        stdin=subprocess.DEVNULL,
+        stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         stderr=log,
         start_new_session=True,
     )
+    try:
+        proc.stdin.write(page)  # a few kB: fits the pipe, read first by the child
+        proc.stdin.close()
+    except OSError:
+        pass  # the child is gone: reported below with its log
     lines: queue.Queue = queue.Queue()
     threading.Thread(target=_read_lines, args=(proc.stdout, lines), daemon=True).start()
     urls: dict[str, str] = {}
@@ -279,6 +342,30 @@ def serve(
     return live
 
 
+def _raise_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+@contextmanager
+def _stop_signals() -> Iterator[None]:
+    """Within: SIGINT raises KeyboardInterrupt (Python's own handler) and SIGTERM does the same,
+    whatever the process inherited (a launcher such as ``nohup`` or a CI runner may start it
+    with SIGINT ignored, and Python then installs no handler). The previous handlers come back
+    on exit. Off the main thread, where handlers cannot be set, nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {
+        signal.SIGINT: signal.signal(signal.SIGINT, signal.default_int_handler),
+        signal.SIGTERM: signal.signal(signal.SIGTERM, _raise_interrupt),
+    }
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
 def serve_forever(
     objects: Sequence[VisualObject],
     animation: Animation,
@@ -288,20 +375,27 @@ def serve_forever(
     open_browser: bool = False,
     **kw: Any,
 ) -> None:
-    """Serve the scene, print its URL and block until Ctrl-C (then stop the server).
+    """Serve the scene, print its URL and block until Ctrl-C or SIGTERM (then stop the server).
 
     For a command line: ``serve_forever(objects, animation)``. ``open_browser`` opens the page
-    in the default browser. Other arguments as for :func:`serve`.
+    in the default browser. Other arguments as for :func:`serve`. SIGINT and SIGTERM stop it
+    even when the process was started with them ignored (``nohup``, some CI runners); its own
+    handlers are in place only while it runs.
     """
-    with serve(objects, animation, host=host, port=port, **kw) as live:
-        print(f"Viewer at {live.url}  (Ctrl-C to stop)", flush=True)
-        if open_browser:
-            webbrowser.open(live.url, new=2)
+    with _stop_signals():
         try:
-            while live.running:
-                time.sleep(0.5)
+            live = serve(objects, animation, host=host, port=port, **kw)
         except KeyboardInterrupt:
-            return
-        raise RuntimeError(
-            f"the meshcat server stopped unexpectedly (exit code {live.process.returncode})"
-        )
+            return  # stopped while starting: serve() has stopped its server
+        with live:
+            print(f"Viewer at {live.url}  (Ctrl-C to stop)", flush=True)
+            if open_browser:
+                webbrowser.open(live.url, new=2)
+            try:
+                while live.running:
+                    time.sleep(0.5)
+            except KeyboardInterrupt:
+                return
+            raise RuntimeError(
+                f"the meshcat server stopped unexpectedly (exit code {live.process.returncode})"
+            )

@@ -4,7 +4,8 @@
 ``bodies/<name>`` and each trace under ``traces/<name>``, sizes a ground grid and the world axes to
 the scene, aims the camera, and turns the poses at the keyframes into one meshcat animation clip
 per moving object, which the meshcat UI's "Animations" panel plays (play / pause / reset, a time
-slider and a time-scale control).
+slider and a time-scale control), as does the playback bar of the pages of
+:mod:`mbs.viz.html_export` and :mod:`mbs.viz.live`.
 
 World frame: ``z`` up, metres, seconds; three.js, behind meshcat, is ``y`` up.
 """

@@ -9,7 +9,9 @@ The viewer knows nothing of the engine's model classes. It takes
 
 (both in :mod:`mbs.viz.animation`, with :func:`keyframe_indices` and
 :func:`mode_shape_animation`) and turns them into a meshcat scene whose animation the meshcat UI
-plays: the "Animations" panel has play / pause / reset, a time slider and a time-scale control.
+plays. The pages of :func:`export_html` and :func:`serve` open with a playback bar (a play/pause
+button, a time slider and the model time, :func:`playback_controls`); meshcat's own "Animations"
+panel (play / pause / reset, a time slider, a time-scale control) stays in step with it.
 
 Three ways out:
 
@@ -27,7 +29,7 @@ World frame: ``z`` up, metres, seconds.
 from __future__ import annotations
 
 from .animation import Animation, Keyframes, VisualObject, keyframe_indices, mode_shape_animation
-from .html_export import export_html, find_external_urls
+from .html_export import export_html, find_external_urls, playback_controls
 from .live import LiveViewer, serve, serve_forever
 from .to_meshcat import animation_to_meshcat, ground_grid
 
@@ -42,6 +44,7 @@ __all__ = [
     "ground_grid",
     "keyframe_indices",
     "mode_shape_animation",
+    "playback_controls",
     "serve",
     "serve_forever",
 ]
