@@ -233,11 +233,14 @@ def test_resume_after_partial_sweep(pool_run, grid, tmp_path, capfd):
     assert not {r["id"] for r in log[24:]} & set(done_ids)
     assert len(records) == 64
     assert_same_table(read_table(pool_out / TABLE_FILE), read_table(tmp_path / TABLE_FILE))
-    # a third run has nothing to do
-    t0 = time.perf_counter()
-    sweep("rotor_column", grid, t_end=T_END, workers=2, out=tmp_path, progress=False)
-    assert time.perf_counter() - t0 < 5.0
-    assert len(read_log(tmp_path / CASES_FILE)) == 64
+    # a third run has nothing to do: no case runs again (a rerun would log a new line and a
+    # new wall time), the stored records come back as they are
+    before = (tmp_path / CASES_FILE).read_bytes()
+    third = sweep("rotor_column", grid, t_end=T_END, workers=2, out=tmp_path)
+    assert "resuming, 64 of 64 cases" in capfd.readouterr().err
+    assert (tmp_path / CASES_FILE).read_bytes() == before
+    stored = {r["id"]: r["wall_time"] for r in read_log(tmp_path / CASES_FILE)}
+    assert {r["id"]: r["wall_time"] for r in third} == stored
 
 
 def test_resume_after_kill(pool_run, grid, tmp_path):
