@@ -199,7 +199,16 @@ body {{ margin: 0; }}
 <body>
 <div id="meshcat-pane"></div>
 {controls_html}
+{viewer_scripts}
 <script>
+{controls_js}
+</script>
+</body>
+</html>
+"""
+
+# The self-contained page's viewer: meshcat's script inlined, then the recorded commands.
+_STATIC_VIEWER = """<script>
 {meshcat_js}
 </script>
 <script>
@@ -216,13 +225,18 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
     viewer.handle_command_bytearray(bytes);
   }}
 }})();
-</script>
-<script>
-{controls_js}
-</script>
-</body>
-</html>
-"""
+</script>"""
+
+
+def viewer_page(title: str, viewer_scripts: str, time_origin: float = 0.0,
+                speed: float = 1.0) -> str:
+    """A viewer page: the meshcat pane, ``viewer_scripts`` (the HTML that creates ``viewer``,
+    a ``MeshCat.Viewer`` on the pane, and fills it) and the playback bar
+    (:func:`playback_controls`) for a run starting at ``time_origin`` [s] played at
+    ``speed``."""
+    css, markup, script = playback_controls(time_origin, speed)
+    return _PAGE.format(title=html_lib.escape(title), controls_css=css, controls_html=markup,
+                        viewer_scripts=viewer_scripts, controls_js=script)
 
 
 class _SceneRecorder:
@@ -237,7 +251,8 @@ class _SceneRecorder:
         self, title: str = "mbs viewer", time_origin: float = 0.0, speed: float = 1.0
     ) -> None:
         self.title = title
-        self.controls = playback_controls(time_origin, speed)
+        playback_controls(time_origin, speed)  # checks them now, not when the page is written
+        self.playback = (time_origin, speed)
         self._commands: dict[tuple[str, ...], bytes] = {}
 
     def _put(self, key: tuple[str, ...], packed: bytes) -> None:
@@ -279,15 +294,8 @@ class _SceneRecorder:
         lines = ",\n".join(
             '"' + base64.b64encode(p).decode("ascii") + '"' for p in self._commands.values()
         )
-        css, markup, script = self.controls
-        return _PAGE.format(
-            title=html_lib.escape(self.title),
-            meshcat_js=js,
-            commands=lines,
-            controls_css=css,
-            controls_html=markup,
-            controls_js=script,
-        )
+        scripts = _STATIC_VIEWER.format(meshcat_js=js, commands=lines)
+        return viewer_page(self.title, scripts, *self.playback)
 
     def close(self) -> None:
         """Nothing to release."""

@@ -9,7 +9,6 @@ with the playback bar of the exported page (:func:`~mbs.viz.html_export.playback
 
 from __future__ import annotations
 
-import html as html_lib
 import os
 import queue
 import signal
@@ -30,7 +29,7 @@ import umsgpack
 import zmq
 
 from .animation import Animation, VisualObject, check_scene
-from .html_export import playback_controls
+from .html_export import viewer_page
 from .to_meshcat import animation_to_meshcat
 
 __all__ = ["LiveViewer", "serve", "serve_forever"]
@@ -91,44 +90,21 @@ os.dup2(2, 1)
 bridge.run()
 """
 
-# The live viewer page: meshcat's own (its script from the server, then a websocket to the
-# server's host), with the playback bar.
-_LIVE_PAGE = """<!DOCTYPE html>
-<html>
-<head>
-<meta charset="utf-8">
-<title>{title}</title>
-<style>
-body {{ margin: 0; }}
-#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-{controls_css}
-</style>
-</head>
-<body>
-<div id="meshcat-pane"></div>
-{controls_html}
-<script src="main.min.js"></script>
+# The live viewer's scripts: meshcat's own, from the server, then a websocket to the server's
+# host; the page around them is the exported page's (:func:`~mbs.viz.html_export.viewer_page`).
+_LIVE_VIEWER = """<script src="main.min.js"></script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-try {{
+try {
   viewer.connect();
-}} catch (e) {{
+} catch (e) {
   console.info("Not connected to MeshCat websocket server: ", e);
-}}
-</script>
-<script>
-{controls_js}
-</script>
-</body>
-</html>
-"""
+}
+</script>"""
 
 
 def _live_page(title: str, time_origin: float, speed: float) -> bytes:
-    css, markup, script = playback_controls(time_origin, speed)
-    return _LIVE_PAGE.format(
-        title=html_lib.escape(title), controls_css=css, controls_html=markup, controls_js=script
-    ).encode("utf-8")
+    return viewer_page(title, _LIVE_VIEWER, time_origin, speed).encode("utf-8")
 
 
 class _ZmqWindow:
