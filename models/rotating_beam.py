@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 import mbs
-from mbs.app.usage import POSITIVE, Rule, at_least, is_flag, is_integer
+from mbs.base.parameters import POSITIVE, Rule, at_least, is_flag, is_integer
 from mbs.core.prescribed import Spinup
 from mbs.flex.fem import beam_modes
 from mbs.flex.flexible import flexible_body_from_beam

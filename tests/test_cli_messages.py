@@ -11,14 +11,8 @@ import sys
 import pytest
 
 from mbs.app.cli import build_parser, print_figures
-from mbs.app.usage import (
-    NON_NEGATIVE,
-    POSITIVE,
-    UsageError,
-    at_least,
-    check_setting,
-    format_figure,
-)
+from mbs.app.usage import UsageError, check_setting, format_figure
+from mbs.base.parameters import NON_NEGATIVE, POSITIVE, at_least
 from mbs.models import rotor_column
 
 

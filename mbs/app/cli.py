@@ -32,6 +32,7 @@ import numpy as np
 
 from ..base.errors import ModelError
 from ..base.files import write_json_atomic
+from ..base.parameters import has_unit, is_flag, is_integer
 from ..excitation.ground import base_loads
 from ..solve.simulate import METHODS
 from .registry import ModelLoadError, list_models, load_model, model_label, resolve_parameters
@@ -44,9 +45,6 @@ from .usage import (
     check_setting,
     format_figure,
     format_number,
-    has_unit,
-    is_flag,
-    is_integer,
 )
 
 #: Figures that ``mbs run`` adds for a model on a moving base (the base loads from the motion
@@ -66,7 +64,7 @@ _SET_HELP = ("set a parameter of the model, in the unit of its table (repeatable
 
 def _bound(module: ModuleType, key: str, analytic: bool):
     """(bound, note) of parameter ``key`` in the model's ``RULES``: the bound
-    (``mbs.app.usage.Bound``) is the analytical model's when ``analytic`` and it states one,
+    (``mbs.base.parameters.Bound``) is the analytical model's when ``analytic`` and it states one,
     else the engine model's, None for any finite value; the note a remark on the range."""
     rule = (getattr(module, "RULES", None) or {}).get(key)
     if rule is None:

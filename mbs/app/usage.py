@@ -1,63 +1,20 @@
-"""What the command line shares: its exit codes, its one-line usage error, the parameter rules
-that models state, the check of a ``--set`` value, and how a key figure prints.
-
-A leaf module: the CLI, the sweeps, the viewer command and the models' parameter tables import
-it, and it imports nothing of ``mbs``.
-
-A model's ``RULES`` table maps a parameter name to a :class:`Rule`: what the quantity is, and
-the :class:`Bound` its value must meet in the engine model (and, when stricter, in the
-analytical model). Whether a value must be an integer or a flag follows from the parameter's
-default (see :func:`check_setting`).
+"""What the command line shares: its exit codes, its one-line usage error, the check of a
+``--set`` value against the model's parameter rules (:mod:`mbs.base.parameters`), and how a key
+figure prints. The CLI, the sweeps and the viewer command import it.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import Any, NamedTuple
+from typing import Any
+
+from ..base.parameters import Bound, has_unit, is_flag, is_integer
 
 EXIT_USAGE = 2
 EXIT_FAILED = 1
 
-#: The unit of a flag parameter (0 or 1) in a model's ``PARAMETERS`` table.
-FLAG_UNIT = "1/0"
-#: Units that name no physical unit (a dimensionless number, a flag, a file path, text).
-NO_UNITS = frozenset({"", "-", FLAG_UNIT, "path"})
-
-
 class UsageError(Exception):
     """A one-line user error (exit code 2)."""
-
-
-class Bound(NamedTuple):
-    """A bound on a value: its text in messages (ASCII and as the engine writes it) and test."""
-
-    ascii: str
-    text: str
-    holds: Callable[[float], bool]
-
-
-POSITIVE = Bound("> 0", "> 0", lambda v: v > 0.0)
-NON_NEGATIVE = Bound(">= 0", "≥ 0", lambda v: not v < 0.0)
-
-
-def at_least(low: float) -> Bound:
-    """The bound value ≥ ``low`` (e.g. the smallest count of elements or modes)."""
-    return Bound(f">= {low:g}", f"≥ {low:g}", lambda v: not v < low)
-
-
-class Rule(NamedTuple):
-    """What a quantity is and the bound its value meets (None: any finite number).
-
-    ``model`` is the bound in the engine model (``build``); ``analysis`` the bound in the
-    analytical model when it differs (None: the engine model's); ``note`` a remark that error
-    messages add after the bound (e.g. "0: the rotor is a rigid disc").
-    """
-
-    what: str
-    model: Bound | None
-    analysis: Bound | None = None
-    note: str = ""
 
 
 def parse_value(text: str):
@@ -72,21 +29,6 @@ def parse_value(text: str):
     except ValueError:
         pass
     return text
-
-
-def has_unit(unit: str) -> bool:
-    """Whether ``unit`` is a physical unit worth printing (not "-", "1/0", "path" or empty)."""
-    return unit not in NO_UNITS
-
-
-def is_flag(default: Any, unit: str) -> bool:
-    """Whether a parameter is a flag (0 or 1): its default is a bool or its unit is "1/0"."""
-    return isinstance(default, bool) or unit == FLAG_UNIT
-
-
-def is_integer(default: Any, unit: str) -> bool:
-    """Whether a parameter takes whole numbers: its default is an int (and it is no flag)."""
-    return isinstance(default, int) and not is_flag(default, unit)
 
 
 def check_setting(name: str, text: str, default: Any, unit: str, bound: Bound | None = None,

@@ -24,8 +24,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from mbs.app.usage import NON_NEGATIVE, POSITIVE, Rule
 from mbs.base.errors import ModelError
+from mbs.base.parameters import NON_NEGATIVE, POSITIVE, Rule
 
 #: Constant driving torque per unit drive level [N·m]: M0 = 300·τ (Eq. 9).
 M0_PER_TAU = 300.0

@@ -9,7 +9,15 @@ from pathlib import Path
 import numpy as np
 
 import mbs
-from mbs.app.usage import NON_NEGATIVE, POSITIVE, Rule, at_least, has_unit, is_flag, is_integer
+from mbs.base.parameters import (
+    NON_NEGATIVE,
+    POSITIVE,
+    Rule,
+    at_least,
+    has_unit,
+    is_flag,
+    is_integer,
+)
 from mbs.excitation.accelerogram import UNIT_FACTORS, Accelerogram
 
 #: The paper's gravity constant G [m/s²] of the earthquake law 0.2·G·π·cos(π t).
