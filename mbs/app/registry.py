@@ -9,7 +9,7 @@ A model is a module that exposes:
 - optional hooks: ``prepare(model, scenario, params)`` (e.g. prescribe ground motion),
   ``summary(result, params, scenario) -> dict`` (key figures),
   ``plots(result, params, scenario, outdir) -> list[path]``, ``analytic(params) -> dict``
-- optional ``RULES``: name → :class:`mbs.app.usage.Rule` (what the parameter is, the bound of
+- optional ``RULES``: name → :class:`mbs.base.parameters.Rule` (what the parameter is, the bound of
   its value in the engine model and, when stricter, in the analytical model); ``mbs run`` and
   ``mbs analytic`` check every ``--set`` value against it before building anything, and also
   check, from the parameter's default, that it is finite, a whole number when the default is
