@@ -150,3 +150,49 @@ def test_simulate_argument_errors():
         mbs.simulate(m, -1.0)
     with pytest.raises(ValueError, match=r"q0 must have shape \(1,\)"):
         mbs.simulate(m, 1.0, q0=[0.0, 1.0])
+
+
+@pytest.mark.parametrize("axis", ["x", (1.0, 0.0), (True, False, False), [1, [0], 0],
+                                  (0.0, np.nan, 1.0)])
+def test_axis_must_be_three_finite_numbers(axis):
+    with pytest.raises(ModelError, match=r"revolute joint of body 'arm': axis must be 3 finite "
+                                         r"numbers, not all zero"):
+        one_body(joint=mbs.Revolute(axis=axis))
+    with pytest.raises(ModelError, match=r"prismatic joint of body 'arm': axis must be 3 finite "
+                                         r"numbers, not all zero"):
+        one_body(joint=mbs.Prismatic(axis=axis))
+
+
+def test_free_joint_vectors_must_be_finite_numbers():
+    with pytest.raises(ModelError, match=r"free joint of body 'arm': position must be 3 finite "
+                                         r"numbers, got 'abc'"):
+        one_body(joint=mbs.Free(position="abc"))
+    with pytest.raises(ModelError, match=r"free joint of body 'arm': quaternion must be 4 finite "
+                                         r"numbers"):
+        one_body(joint=mbs.Free(quaternion=(1.0, 0.0, 0.0)))
+
+
+@pytest.mark.parametrize("names", [(7,), ("",), (None,)])
+def test_coordinate_names_must_be_non_empty_strings(names):
+    with pytest.raises(ModelError, match=r"joint of body 'arm': names\[0\] must be a non-empty "
+                                         r"string"):
+        one_body(joint=mbs.Revolute(names=names))
+
+
+def test_coordinate_names_must_be_a_tuple_not_a_string():
+    with pytest.raises(ModelError, match=r"joint of body 'arm': names must be a tuple of 1 "
+                                         r"coordinate names, got 'phi'"):
+        one_body(joint=mbs.Revolute(names="phi"))
+
+
+@pytest.mark.parametrize("node, rule", [("tip", "must be an int"), (1.5, "must be an int"),
+                                        (True, "must be an int"), (-1, "must be >= 0")])
+def test_node_must_be_an_integer_index(node, rule):
+    with pytest.raises(ModelError, match=rf"body 'arm': node \(an index of the parent's nodes\) "
+                                         rf"{rule}"):
+        one_body(node=node)
+
+
+def test_node_given_as_a_numpy_integer_is_kept_as_an_int():
+    body = one_body().add_body("hand", mass=1.0, parent="arm", node=np.int64(2))
+    assert body.parent_node == 2 and type(body.parent_node) is int

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 
 class ModelError(ValueError):
-    """A model definition breaks a rule (raised when the model is built or compiled)."""
+    """A model definition or a simulation setting breaks a rule (raised when the model is built
+    or compiled, or when ``simulate()`` checks its arguments, before any work)."""
 
 
 class SimulationError(RuntimeError):

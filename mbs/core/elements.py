@@ -30,8 +30,6 @@ def as_vector(value, n: int, what: str) -> np.ndarray:
     return a
 
 
-#: A finite real scalar, or a ModelError naming it (the name :mod:`mbs.core.model` imports).
-
 def as_rotation(value, what: str) -> np.ndarray:
     if value is None:
         return np.eye(3)

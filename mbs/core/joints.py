@@ -30,15 +30,32 @@ from ..base.codes import FIXED, FREE, PRISMATIC, REVOLUTE
 from ..base.errors import ModelError
 
 
-def _unit_axis(axis, owner: str) -> np.ndarray:
-    a = np.asarray(axis, dtype=float)
-    if a.shape != (3,):
-        raise ModelError(f"{owner}: axis must have 3 components, got shape {a.shape}")
+def _real_vector(value, n: int, what: str, also: str = "") -> np.ndarray:
+    """``value`` as a float array of ``n`` finite real numbers, or a ModelError naming
+    ``what`` (e.g. ``"revolute joint of body 'arm': axis"``) and the rule (``also`` adds to
+    it, e.g. ``", not all zero"``)."""
+    rule = f"{what} must be {n} finite numbers{also}"
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError):  # e.g. a ragged sequence
+        raise ModelError(f"{rule}, got {value!r}") from None
+    if raw.dtype.kind not in "iuf":
+        raise ModelError(f"{rule}, got {value!r}")
+    a = raw.astype(float)
+    if a.shape != (n,):
+        raise ModelError(f"{rule}, got shape {a.shape}: {value!r}")
     if not np.all(np.isfinite(a)):
-        raise ModelError(f"{owner}: axis must be finite, got {a.tolist()}")
+        raise ModelError(f"{rule} (no NaN or inf), got {a.tolist()}")
+    return a
+
+
+def _unit_axis(axis, owner: str) -> np.ndarray:
+    """``axis`` scaled to unit length: 3 finite numbers, not all zero."""
+    a = _real_vector(axis, 3, f"{owner}: axis", ", not all zero")
     n = np.linalg.norm(a)
     if n < 1e-12:
-        raise ModelError(f"{owner}: axis has zero length, got {a.tolist()}")
+        raise ModelError(f"{owner}: axis has zero length (3 finite numbers, not all zero), "
+                         f"got {a.tolist()}")
     return a / n
 
 
@@ -60,12 +77,19 @@ class Joint:
         qn, vn = self.default_names(body)
         if self.names is None:
             return qn, vn
+        if isinstance(self.names, str) or not isinstance(self.names, (tuple, list)):
+            raise ModelError(f"joint of body '{body}': names must be a tuple of {self.nq} "
+                             f"coordinate names, got {self.names!r}")
         names = list(self.names)
         if len(names) != self.nq:
             raise ModelError(
                 f"joint of body '{body}': names must give {self.nq} coordinate names, "
                 f"got {len(names)}: {names}"
             )
+        for k, n in enumerate(names):
+            if not isinstance(n, str) or not n:
+                raise ModelError(f"joint of body '{body}': names[{k}] must be a non-empty "
+                                 f"string, got {n!r}")
         if self.nq == self.nv:
             return names, list(names)
         return names, vn
@@ -163,12 +187,7 @@ class Free(Joint):
         arrays = {}
         for key, n in (("position", 3), ("quaternion", 4), ("velocity", 3),
                        ("angular_velocity", 3)):
-            a = np.asarray(getattr(self, key), dtype=float)
-            if a.shape != (n,):
-                raise ModelError(f"{owner}: {key} must have {n} components, got shape {a.shape}")
-            if not np.all(np.isfinite(a)):
-                raise ModelError(f"{owner}: {key} must be finite, got {a.tolist()}")
-            arrays[key] = a
+            arrays[key] = _real_vector(getattr(self, key), n, f"{owner}: {key}")
         qn = np.linalg.norm(arrays["quaternion"])
         if qn < 1e-12:
             raise ModelError(f"{owner}: quaternion has zero length")

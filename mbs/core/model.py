@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..base.checks import finite_scalar
+from ..base.checks import finite_scalar, positive_int
 from ..base.errors import ModelError
 from ..base.signatures import check_user_force
 from ..flex.flexible import FlexibleBodyData
@@ -113,7 +113,8 @@ class Model:
             name=name, mass=m, com=c, inertia=j, parent=parent, joint=joint,
             at=as_vector(at, 3, f"body '{name}': at"),
             orientation=as_rotation(orientation, f"body '{name}': orientation"),
-            parent_node=None if node is None else int(node),
+            parent_node=None if node is None else positive_int(
+                node, f"body '{name}': node (an index of the parent's nodes)", minimum=0),
         )
         # Validate the joint's own data now, so the error points at this call.
         joint.coordinate_names(name)

@@ -8,6 +8,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..base.checks import finite_scalar, positive_int
 from ..base.codes import (
     MAX_STEPS,
     NEWTON_FAILED,
@@ -36,6 +37,8 @@ from .genalpha import GENALPHA
 from .result import Result
 
 METHODS = ("dopri5", "dop853", "rk4", "genalpha", "RK45", "DOP853", "LSODA", "Radau", "BDF")
+#: The default of ``simulate(max_samples=...)``: the most output samples a run may allocate.
+MAX_SAMPLES = 10_000_000
 
 
 class _Progress:
@@ -76,19 +79,67 @@ def _as_compiled(model) -> CompiledModel:
     raise TypeError(f"simulate() needs an mbs.Model or CompiledModel, got {type(model).__name__}")
 
 
+def _positive(value: object, name: str, unit: str) -> float:
+    """``value`` as a finite float > 0, or a ModelError naming the argument ``name``."""
+    return finite_scalar(value, f"simulate: {name}", minimum=0.0, strict=True, unit=unit)
+
+
+def _max_step(value: object) -> float:
+    """``max_step`` [s] as a float > 0; inf (no bound) is allowed, NaN is not."""
+    if isinstance(value, (float, np.floating)) and not np.isfinite(value):
+        if value == np.inf:
+            return np.inf
+        raise ModelError(f"simulate: max_step must be > 0 s (inf: no bound), got {value}")
+    return finite_scalar(value, "simulate: max_step", minimum=0.0, strict=True, unit="s")
+
+
+def _output_intervals(span: float, dt_out: float, max_samples: int) -> int:
+    """The number of output intervals over ``span`` [s] at ``dt_out`` [s] (≥ 1); a
+    ModelError when the samples (intervals + 1) would exceed ``max_samples``."""
+    ratio = span / dt_out
+    n_out = max(1, round(ratio)) if ratio < max_samples else None
+    if n_out is None or n_out + 1 > max_samples:
+        raise ModelError(f"simulate: (t_end − t0)/dt_out = {span:g} s / {dt_out:g} s gives "
+                         f"{ratio + 1:.4g} output samples, more than max_samples = "
+                         f"{max_samples}; raise dt_out, or max_samples")
+    return n_out
+
+
+def _steps_per_output(method: str, span: float, n_out: int, h: float, max_steps: int) -> int:
+    """Fixed steps per output interval for step ``h`` [s] (≥ 1); a ModelError when the run
+    would take more than ``max_steps`` steps."""
+    ratio = (span / n_out) / h
+    per_out = max(1, round(ratio)) if ratio * n_out <= max_steps else None
+    if per_out is None or n_out * per_out > max_steps:
+        raise ModelError(f"simulate: {method} with h = {h:g} s needs "
+                         f"{n_out * max(1.0, ratio):.4g} steps over {span:g} s, more than "
+                         f"max_steps = {max_steps}; raise h, or max_steps")
+    return per_out
+
+
 def _initial_state(cm: CompiledModel, q0, v0) -> np.ndarray:
+    """The initial state [q0, v0]: the model's own, or ``q0`` (nq,) and ``v0`` (nv,) given."""
     a = cm.arrays
-    q = cm.q0.copy() if q0 is None else np.array(q0, dtype=float)
-    v = cm.v0.copy() if v0 is None else np.array(v0, dtype=float)
-    if q.shape != (a.nq,):
-        raise ValueError(f"q0 must have shape ({a.nq},) — coordinates {cm.q_names}; "
-                         f"got {q.shape}")
-    if v.shape != (a.nv,):
-        raise ValueError(f"v0 must have shape ({a.nv},) — velocities {cm.v_names}; "
-                         f"got {v.shape}")
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
-        raise ValueError("initial state must be finite")
-    return np.concatenate([q, v])
+    state = []
+    for name, given, default, n, kind, names in (
+            ("q0", q0, cm.q0, a.nq, "coordinates", cm.q_names),
+            ("v0", v0, cm.v0, a.nv, "velocities", cm.v_names)):
+        if given is None:
+            state.append(default.copy())
+            continue
+        try:
+            x = np.array(given, dtype=float)
+        except (TypeError, ValueError):
+            raise ModelError(f"simulate: {name} must be numeric, got {given!r}") from None
+        if x.shape != (n,):
+            raise ModelError(f"simulate: {name} must have shape ({n},) — {kind} {names}; "
+                             f"got {x.shape}")
+        if not np.all(np.isfinite(x)):
+            bad = names[int(np.flatnonzero(~np.isfinite(x))[0])]
+            raise ModelError(f"simulate: {name} must be finite (no NaN or inf); '{bad}' is "
+                             f"{x[~np.isfinite(x)][0]}")
+        state.append(x)
+    return np.concatenate(state)
 
 
 def simulate(
@@ -102,6 +153,7 @@ def simulate(
     h: float | None = None,
     max_step: float = np.inf,
     max_steps: int = 50_000_000,
+    max_samples: int = MAX_SAMPLES,
     t0: float = 0.0,
     q0=None,
     v0=None,
@@ -124,20 +176,54 @@ def simulate(
     Output every ``dt_out`` [s] (default (t_end − t0)/1000). The result's ``status`` is 0 when
     the end was reached, 1 when interrupted (Ctrl-C), −1 on failure (non-finite state, singular
     mass matrix, too many steps); all samples computed before a stop are kept.
+
+    Limits, checked before anything is allocated or integrated: at most ``max_samples`` output
+    samples ((t_end − t0)/dt_out + 1); at most ``max_steps`` steps — the adaptive numba
+    methods stop there with status −1, and a run that needs more is refused up front: the
+    fixed-step methods take (t_end − t0)/h steps, the adaptive ones at least
+    (t_end − t0)/max_step.
+
+    Raises:
+        ModelError: (a ValueError) an argument breaks its rule; the message names the argument
+            and the rule: ``t0``, ``t_end`` finite with t_end > t0; ``dt_out``, ``h``,
+            ``newton_tol`` finite and > 0; ``rtol`` finite and ≥ 0; ``atol`` finite and > 0
+            (the error scale atol + rtol·|y| must not vanish where a state component is
+            zero); ``max_step`` > 0 (inf allowed); ``rho_inf`` in [0, 1]; ``chunks``,
+            ``max_steps``, ``max_samples``, ``max_newton`` integers ≥ 1; a limit above
+            exceeded; ``q0``/``v0`` of the wrong shape or not finite.
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {list(METHODS)}, got {method!r}")
-    cm = _as_compiled(model)
-    t_end = float(t_end)
-    t0 = float(t0)
+        raise ModelError(f"simulate: method must be one of {list(METHODS)}, got {method!r}")
+    t0 = finite_scalar(t0, "simulate: t0", unit="s")
+    t_end = finite_scalar(t_end, "simulate: t_end", unit="s")
     if not t_end > t0:
-        raise ValueError(f"t_end must be greater than t0 = {t0} s, got {t_end}")
+        raise ModelError(f"simulate: t_end must be greater than t0 = {t0} s, got {t_end}")
     span = t_end - t0
-    if dt_out is None:
-        dt_out = span / 1000.0
-    if not dt_out > 0:
-        raise ValueError(f"dt_out must be > 0 s, got {dt_out}")
-    n_out = max(1, int(round(span / dt_out)))
+    if not np.isfinite(span):
+        raise ModelError(f"simulate: t_end − t0 must be finite, got {t_end} − {t0} s")
+    dt_out = span / 1000.0 if dt_out is None else _positive(dt_out, "dt_out", "s")
+    rtol = finite_scalar(rtol, "simulate: rtol", minimum=0.0)
+    atol = _positive(atol, "atol", "")
+    max_step = _max_step(max_step)
+    if h is not None:
+        h = _positive(h, "h", "s")
+    max_steps = positive_int(max_steps, "simulate: max_steps")
+    max_samples = positive_int(max_samples, "simulate: max_samples")
+    chunks = positive_int(chunks, "simulate: chunks")
+    rho_inf = finite_scalar(rho_inf, "simulate: rho_inf")
+    if not 0.0 <= rho_inf <= 1.0:
+        raise ModelError(f"simulate: rho_inf must be in [0, 1], got {rho_inf}")
+    newton_tol = _positive(newton_tol, "newton_tol", "")
+    max_newton = positive_int(max_newton, "simulate: max_newton")
+    n_out = _output_intervals(span, dt_out, max_samples)
+    if method in ("rk4", "genalpha"):
+        h = dt_out / 10.0 if h is None else h
+        per_out = _steps_per_output(method, span, n_out, h, max_steps)
+    elif np.isfinite(max_step) and span / max_step > max_steps:
+        raise ModelError(f"simulate: {method} with max_step = {max_step:g} s needs at least "
+                         f"{span / max_step:.4g} steps over {span:g} s, more than max_steps = "
+                         f"{max_steps}; raise max_step, or max_steps")
+    cm = _as_compiled(model)
     t_grid = t0 + span * np.arange(n_out + 1) / n_out
     y = _initial_state(cm, q0, v0)
     a = cm.arrays
@@ -159,19 +245,12 @@ def simulate(
         status, message = -1, _failure_message(cm, status0, t0, info)
     elif method in ("dopri5", "dop853", "rk4", "genalpha"):
         if method in ("rk4", "genalpha"):
-            if h is None:
-                h = dt_out / 10.0
-            if not h > 0:
-                raise ValueError(f"h must be > 0 s for {method}, got {h}")
-            per_out = max(1, int(round((span / n_out) / h)))
             h_step = (span / n_out) / per_out
             chunk_kernel = entry_point(cm, RK4 if method == "rk4" else GENALPHA)
             if method == "genalpha":
                 if a.quat_q.size:
-                    raise ValueError("genalpha does not support free joints (quaternions) yet; "
-                                     "use dopri5 or rk4")
-                if not 0.0 <= rho_inf <= 1.0:
-                    raise ValueError(f"rho_inf must be in [0, 1], got {rho_inf}")
+                    raise ModelError("simulate: genalpha does not support free joints "
+                                     "(quaternions) yet; use dopri5 or rk4")
                 ga_qdd = ws.qdd.copy()
                 ga_acc = ws.qdd.copy()
                 ga_jac = np.zeros((a.free_v.size, a.free_v.size))
