@@ -468,6 +468,74 @@ def test_at2_non_numeric_value(tmp_path):
         Accelerogram.from_at2(p)
 
 
+def _at2_text(line4, body):
+    return "PEER\nEVENT\nACCELERATION TIME SERIES IN UNITS OF G\n" + line4 + "\n" + body
+
+
+def test_at2_fixed_width_fields_that_run_together(tmp_path):
+    """Fields printed as fixed-width E columns with no blank between them are split after the
+    two exponent digits: 0.0000000E+00 and 2.5052163E-03, not 0.0000000E+002 and .5052163E-03."""
+    p = tmp_path / "RUN.AT2"
+    p.write_text(_at2_text("NPTS=    3, DT=   .0100 SEC",
+                           "0.0000000E+002.5052163E-03-1.2500000E-01\n"))
+    rec = Accelerogram.from_at2(p)
+    np.testing.assert_array_equal(rec.a, np.array([0.0, 2.5052163e-3, -0.125]) * 9.80665)
+
+
+@pytest.mark.parametrize(
+    "body, message",
+    [
+        # a two-digit leading mantissa after a split: the exponent had three digits
+        ("1.0000000E+1002.0000000E-03 0.0\n", r"line 5: value 1: .*run together"),
+        # F fields run together (0.1000000-100 is Fortran's 3-digit exponent form)
+        ("0.1000000-100 0.0 0.0\n", r"line 5: value 1: .*'0\.1000000-100'.*run together"),
+        ("0.0 1_00 0.0\n", r"line 5: value 2 must be a number; got '1_00'"),
+        ("0.0 0.0 1e999\n", r"line 5: value 3 = '1e999' overflows"),
+        ("0.0 0.0\n -inf\n", r"line 6: value 3 must be finite; got '-inf'"),
+    ],
+)
+def test_at2_refuses_values_it_cannot_read_exactly(tmp_path, body, message):
+    p = tmp_path / "BAD.AT2"
+    p.write_text(_at2_text("NPTS=    3, DT=   .0100 SEC", body))
+    with pytest.raises(AccelerogramFormatError, match=r"BAD\.AT2, " + message):
+        Accelerogram.from_at2(p)
+
+
+@pytest.mark.parametrize(
+    "line4, message",
+    [
+        ("NPTS= 400.5, DT= .0100 SEC", r"field NPTS must be an integer; got '400\.5'"),
+        ("NPTS= 1_00, DT= .0100 SEC", r"field NPTS must be an integer; got '1_00'"),
+        ("  3.0   .0100   NPTS, DT", r"field NPTS must be an integer; got '3\.0'"),
+        ("NPTS=    3, DT= 1e999 SEC", r"field DT = '1e999' overflows"),
+        ("NPTS=    3, DT= nan SEC", r"field DT must be finite; got 'nan'"),
+        ("NPTS=    3, DT= 0.0 SEC", r"field DT must be > 0 s"),
+        ("NPTS=    3, DT= 1e200 SEC", r"field DT: with dt = 1e\+200 s the integrated ground"
+                                       r" motion overflows a float at sample 2 \(line 5"),
+    ],
+)
+def test_at2_header_fields_are_strict(tmp_path, line4, message):
+    p = tmp_path / "HDR.AT2"
+    p.write_text(_at2_text(line4, "0.0 1.0E-03 2.0E-03\n"))
+    with pytest.raises(AccelerogramFormatError, match=r"HDR\.AT2, line 4: " + message) as e:
+        Accelerogram.from_at2(p)
+    assert e.value.line == 4
+
+
+def test_at2_size_is_bounded(tmp_path):
+    p = tmp_path / "BIG.AT2"
+    p.write_text(_at2_text("NPTS=    3, DT=   .0100 SEC", "0.0 1.0E-03 2.0E-03\n"))
+    size = p.stat().st_size
+    assert len(Accelerogram.from_at2(p, max_bytes=size)) == 3
+    with pytest.raises(AccelerogramFormatError, match=r"larger than max_bytes=\d+ bytes"):
+        Accelerogram.from_at2(p, max_bytes=size - 1)
+
+
+def test_direct_record_with_overflowing_motion_is_refused():
+    with pytest.raises(ValueError, match="overflows at sample 1 "):
+        Accelerogram([0.0, 1.0, 1.0], 1e200)
+
+
 # ------------------------------------------------------------------------------------------
 # text / CSV files and arrays
 # ------------------------------------------------------------------------------------------
@@ -515,6 +583,41 @@ def test_text_malformed(tmp_path):
     p.write_text("0.0 1.0\n0.1\n")
     with pytest.raises(AccelerogramFormatError, match=r"line 2: expected at least 2 columns"):
         Accelerogram.from_text(p)
+
+
+def test_text_numeric_first_row_is_data_not_a_header(tmp_path):
+    """A first row of numbers is data even with a nan in it: the nan is an error at line 1
+    (it used to be skipped as a header, giving 399 of 400 samples and a shifted t0)."""
+    p = tmp_path / "nan.csv"
+    p.write_text("0.0,nan\n" + "".join(f"{0.01 * k:.2f},{k}\n" for k in range(1, 400)))
+    with pytest.raises(AccelerogramFormatError, match=r"nan\.csv, line 1: column 1 must be "
+                                                      r"finite; got 'nan'"):
+        Accelerogram.from_text(p)
+    p.write_text("0.0,1_00\n0.01,2\n")  # Python's float would read 100
+    with pytest.raises(AccelerogramFormatError, match=r"line 1: column 1 must be a number; "
+                                                      r"got '1_00'"):
+        Accelerogram.from_text(p)
+    p.write_text("# t, a\n0.0,1\n0.01,2\n0.02,3\n")
+    rec = Accelerogram.from_text(p)
+    assert len(rec) == 3 and rec.t0 == 0.0
+    np.testing.assert_array_equal(rec.a, [1.0, 2.0, 3.0])
+
+
+@pytest.mark.parametrize(
+    "text, kwargs, message",
+    [
+        ("0.0 1.0\n1e200 2.0\n", {}, r"line 2: column 0 \(the time step\): with dt = 1e\+200"),
+        ("-1e308 1.0\n1e308 2.0\n", {}, r"line 2: column 0: the time span"),
+        ("0.0 1e308\n1.0 2.0\n", {"units": "g"}, r"line 1: column 1 overflows a float"),
+        ("0.0 1.0\n0.1 1e999\n", {}, r"line 2: column 1 = '1e999' overflows"),
+        ("0.0 1.0\n1.0 2.0\n", {"resample_dt": 1e-300}, r"line 2: column 0: resampling"),
+    ],
+)
+def test_text_out_of_range_values(tmp_path, text, kwargs, message):
+    p = tmp_path / "range.txt"
+    p.write_text(text)
+    with pytest.raises(AccelerogramFormatError, match=r"range\.txt, " + message):
+        Accelerogram.from_text(p, **kwargs)
 
 
 def test_from_array_units_and_validation():

@@ -46,13 +46,21 @@ References
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..core.motion import motion_reference, piecewise_linear_integrals
+from .record_files import (
+    MAX_RECORD_BYTES,
+    STANDARD_GRAVITY,
+    UNIT_FACTORS,
+    AccelerogramFormatError,
+    read_at2,
+    read_text,
+    units_factor,
+)
 
 __all__ = [
     "STANDARD_GRAVITY",
@@ -63,79 +71,8 @@ __all__ = [
     "GroundMotion",
 ]
 
-#: Standard gravity [m/s²], the value of the unit "g" (used to convert records given in g and in
-#: the Arias intensity).
-STANDARD_GRAVITY = 9.80665
-
 #: The gravity constant of the seed paper, G = 9.81 m/s², used by the paper's cosine law.
 PAPER_G = 9.81
-
-#: Factors that convert a record's units to m/s².
-UNIT_FACTORS: dict[str, float] = {
-    "m/s2": 1.0,
-    "m/s^2": 1.0,
-    "g": STANDARD_GRAVITY,
-    "cm/s2": 0.01,
-    "cm/s^2": 0.01,
-    "gal": 0.01,
-}
-
-
-class AccelerogramFormatError(ValueError):
-    """A record file breaks its format; ``path`` and ``line`` (1-based) say where."""
-
-    def __init__(self, path: str | Path, line: int, message: str):
-        self.path = str(path)
-        self.line = int(line)
-        super().__init__(f"{self.path}, line {self.line}: {message}")
-
-
-# --------------------------------------------------------------------------------------------
-# parsing helpers
-# --------------------------------------------------------------------------------------------
-
-_NUMBER = r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eEdD][-+]?\d+)?"
-_NUMBER_RUN = re.compile(_NUMBER)
-_NPTS_RE = re.compile(r"NPTS\s*=\s*(\d+)", re.IGNORECASE)
-_DT_RE = re.compile(r"DT\s*=\s*(" + _NUMBER + ")", re.IGNORECASE)
-_OLD_FORM_RE = re.compile(r"^\s*(\d+)[\s,]+(" + _NUMBER + r")(?![\w.])")
-_SPLIT_RE = re.compile(r"[\s,]+")
-
-
-def _to_float(token: str) -> float:
-    """``float`` that also reads Fortran ``D`` exponents; raises ValueError if not finite."""
-    value = float(token.replace("D", "E").replace("d", "e"))
-    if not np.isfinite(value):
-        raise ValueError(f"non-finite value {token!r}")
-    return value
-
-
-def _tokens_to_floats(tokens: list[str], path: Path, line_no: int) -> list[float]:
-    """Numbers of one data line; Fortran runs such as ``1.2E-03-4.5E-03`` are split."""
-    out: list[float] = []
-    for token in tokens:
-        try:
-            out.append(_to_float(token))
-            continue
-        except ValueError:
-            pass
-        parts = _NUMBER_RUN.findall(token)
-        if len(parts) > 1 and "".join(parts) == token:
-            out.extend(_to_float(p) for p in parts)
-        else:
-            raise AccelerogramFormatError(
-                path, line_no, f"a data value must be a number; got {token!r}"
-            )
-    return out
-
-
-def _units_factor(units: str, where: str) -> float:
-    key = units.strip().lower().replace(" ", "")
-    if key not in UNIT_FACTORS:
-        raise ValueError(
-            f"{where}: units must be one of {sorted(UNIT_FACTORS)}; got {units!r}"
-        )
-    return UNIT_FACTORS[key]
 
 
 # --------------------------------------------------------------------------------------------
@@ -190,8 +127,15 @@ class Accelerogram:
         t0 = float(t0)
         if not np.isfinite(t0):
             raise ValueError(f"Accelerogram: t0 must be finite; got {t0!r}")
-        v, d = piecewise_linear_integrals(arr, dt)
-        t = t0 + dt * np.arange(arr.size, dtype=np.float64)
+        with np.errstate(over="ignore", invalid="ignore"):
+            v, d = piecewise_linear_integrals(arr, dt)
+            t = t0 + dt * np.arange(arr.size, dtype=np.float64)
+        bad = np.flatnonzero(~(np.isfinite(v) & np.isfinite(d) & np.isfinite(t)))
+        if bad.size:
+            raise ValueError(
+                f"Accelerogram: the time, velocity or displacement overflows at sample "
+                f"{bad[0]} (dt = {dt!r} s); dt or a is out of range"
+            )
         for x in (arr, v, d, t):
             x.flags.writeable = False
         self._a, self._v, self._d, self._t = arr, v, d, t
@@ -214,11 +158,13 @@ class Accelerogram:
         ``dt`` [s] is the sampling interval, ``t0`` [s] the time of the first sample. A record in
         g is converted with the standard gravity 9.80665 m/s².
         """
-        factor = _units_factor(units, "Accelerogram.from_array")
+        factor = units_factor(units, "Accelerogram.from_array")
         return cls(np.asarray(a, dtype=np.float64) * factor, dt, t0, name, units)
 
     @classmethod
-    def from_at2(cls, path: str | Path, strict: bool = True) -> Accelerogram:
+    def from_at2(
+        cls, path: str | Path, strict: bool = True, max_bytes: int = MAX_RECORD_BYTES
+    ) -> Accelerogram:
         """Read a PEER NGA ``.AT2`` acceleration file (values in g, converted to m/s²).
 
         Header line 3 gives the units; ``G`` is the PEER standard, ``CM/S/S`` and ``M/S/S`` are
@@ -228,66 +174,18 @@ class Accelerogram:
         the record's name), (3) ``ACCELERATION TIME SERIES IN UNITS OF G``, (4) the number of
         points and the time step, either as ``NPTS=  nnnn, DT=   .0050 SEC`` or in the older
         whitespace-separated form ``  nnnn   .0050   NPTS, DT`` — then the values, several per
-        line, read left to right. Fortran-style runs without a separating blank
-        (``1.2E-03-4.5E-03``) and ``D`` exponents are accepted.
+        line, read left to right. Fortran E fields that run together without a separating blank
+        (``1.2E-03-4.5E-03``, ``0.0000000E+002.5052163E-03``: a point, an exponent sign and two
+        exponent digits per field) and ``D`` exponents are accepted. NPTS must be an integer,
+        DT [s] finite and > 0, and the record and its integrated motion finite.
 
         The count of values must equal NPTS; with ``strict=False`` values beyond NPTS (padding)
-        are ignored, a shortfall is still an error. Any breach raises
-        :class:`AccelerogramFormatError` naming the file and the line.
+        are ignored, a shortfall is still an error. At most ``max_bytes`` bytes are read. Any
+        breach raises :class:`AccelerogramFormatError` naming the file, the line and the field
+        (the rules in :mod:`mbs.excitation.record_files`).
         """
-        path = Path(path)
-        lines = path.read_text(encoding="latin-1").splitlines()
-        what = ("title", "event/date/station", "units", "NPTS/DT")
-        if len(lines) < 4:
-            n = len(lines) + 1
-            raise AccelerogramFormatError(
-                path, n, f"missing header line {n} of 4 ({what[n - 1]}); the file has "
-                f"{len(lines)} line(s)"
-            )
-        units_line = lines[2].upper()
-        if "ACCELERATION" not in units_line:
-            raise AccelerogramFormatError(
-                path, 3, "header line 3 must state 'ACCELERATION TIME SERIES IN UNITS OF G'; "
-                f"got {lines[2].strip()!r}"
-            )
-        if re.search(r"CM/S", units_line):
-            units = "cm/s2"
-        elif re.search(r"(?<![A-Z/])M/S", units_line):
-            units = "m/s2"
-        elif re.search(r"\bG\b|\bG'S\b", units_line):
-            units = "g"
-        else:
-            raise AccelerogramFormatError(
-                path, 3, f"no units (G, CM/S/S or M/S/S) found in header line 3; "
-                f"got {lines[2].strip()!r}"
-            )
-        npts, dt = _parse_npts_dt(lines[3], path)
-
-        values: list[float] = []
-        last_line = 4
-        for line_no, line in enumerate(lines[4:], start=5):
-            text = line.strip()
-            if not text:
-                continue
-            row = _tokens_to_floats(_SPLIT_RE.split(text), path, line_no)
-            last_line = line_no
-            if len(values) + len(row) > npts:
-                if strict:
-                    raise AccelerogramFormatError(
-                        path, line_no, f"more values than NPTS={npts} (header line 4): value "
-                        f"{npts + 1} is on this line"
-                    )
-                values.extend(row[: npts - len(values)])
-                break
-            values.extend(row)
-        if len(values) < npts:
-            raise AccelerogramFormatError(
-                path, last_line, f"the data end after {len(values)} values but header line 4 "
-                f"says NPTS={npts}"
-            )
-        name = lines[1].strip() or path.stem
-        factor = UNIT_FACTORS[units]
-        return cls(np.asarray(values) * factor, dt, 0.0, name, units)
+        a, dt, name, units = read_at2(path, strict, max_bytes)
+        return cls(a, dt, 0.0, name, units)
 
     @classmethod
     def from_text(
@@ -299,99 +197,25 @@ class Accelerogram:
         time_tol: float = 1e-3,
         resample_dt: float | None = None,
         name: str | None = None,
+        max_bytes: int = MAX_RECORD_BYTES,
     ) -> Accelerogram:
         """Read a two-column text or CSV file of time [s] and acceleration [``units``].
 
         ``delimiter=None`` splits on blanks and commas; otherwise on the given string. One
-        header line (the first non-comment line, if it is not numeric) is allowed; lines starting
-        with ``#`` and blank lines are skipped. ``columns`` picks the time and acceleration
-        columns (0-based). Times must increase strictly.
+        header line is allowed: the first non-comment line, if none of its fields looks like a
+        number (a row of numbers, ``nan`` included, is data and a ``nan`` in it an error); lines
+        starting with ``#`` and blank lines are skipped. ``columns`` picks the time and
+        acceleration columns (0-based). Times must increase strictly.
 
         The step must be uniform: the largest deviation of a time from ``t_0 + k·dt`` (with
         ``dt = (t_N − t_0)/N``) must not exceed ``time_tol·dt``, else an
         :class:`AccelerogramFormatError` names the worst line. With ``resample_dt`` [s] the
         acceleration is instead interpolated linearly (the interpretation used throughout) onto
-        ``t_0 + k·resample_dt`` for all such times ``≤ t_N``.
+        ``t_0 + k·resample_dt`` for all such times ``≤ t_N``. At most ``max_bytes`` bytes are
+        read; every breach of the format names the file, the line and the column.
         """
-        path = Path(path)
-        factor = _units_factor(units, f"Accelerogram.from_text({path})")
-        if len(columns) != 2 or min(columns) < 0:
-            raise ValueError(
-                f"Accelerogram.from_text({path}): columns must be two indices >= 0; "
-                f"got {columns!r}"
-            )
-        ti, ai = int(columns[0]), int(columns[1])
-        times: list[float] = []
-        accs: list[float] = []
-        line_nos: list[int] = []
-        header_allowed = True
-        for line_no, line in enumerate(path.read_text(encoding="latin-1").splitlines(), 1):
-            text = line.strip()
-            if not text or text.startswith("#"):
-                continue
-            tokens = (
-                _SPLIT_RE.split(text)
-                if delimiter is None
-                else [tok.strip() for tok in text.split(delimiter)]
-            )
-            if header_allowed:
-                header_allowed = False
-                try:
-                    _to_float(tokens[ti])
-                    _to_float(tokens[ai])
-                except (ValueError, IndexError):
-                    continue  # the one header line
-            if len(tokens) <= max(ti, ai):
-                raise AccelerogramFormatError(
-                    path, line_no, f"expected at least {max(ti, ai) + 1} columns; got "
-                    f"{len(tokens)} in {text!r}"
-                )
-            for col in (ti, ai):
-                try:
-                    _to_float(tokens[col])
-                except ValueError:
-                    raise AccelerogramFormatError(
-                        path, line_no, f"column {col} must be a number; got {tokens[col]!r}"
-                    ) from None
-            times.append(_to_float(tokens[ti]))
-            accs.append(_to_float(tokens[ai]))
-            line_nos.append(line_no)
-        if len(times) < 2:
-            raise AccelerogramFormatError(
-                path, line_nos[-1] if line_nos else 1,
-                f"need at least 2 data rows; got {len(times)}",
-            )
-        t = np.asarray(times)
-        a = np.asarray(accs) * factor
-        steps = np.diff(t)
-        if np.any(steps <= 0.0):
-            j = int(np.flatnonzero(steps <= 0.0)[0]) + 1
-            raise AccelerogramFormatError(
-                path, line_nos[j], f"times must increase strictly; t = {t[j]!r} s follows "
-                f"t = {t[j - 1]!r} s"
-            )
-        label = path.stem if name is None else name
-        if resample_dt is not None:
-            rdt = float(resample_dt)
-            if not (np.isfinite(rdt) and rdt > 0.0):
-                raise ValueError(
-                    f"Accelerogram.from_text({path}): resample_dt must be > 0 s; got "
-                    f"{resample_dt!r}"
-                )
-            n_new = int(np.floor((t[-1] - t[0]) / rdt * (1.0 + 1e-12))) + 1
-            grid = t[0] + rdt * np.arange(n_new)
-            return cls(np.interp(grid, t, a), rdt, float(t[0]), label, units)
-        n = t.size - 1
-        dt = (t[-1] - t[0]) / n
-        dev = np.abs(t - (t[0] + dt * np.arange(t.size)))
-        j = int(np.argmax(dev))
-        if dev[j] > time_tol * dt:
-            raise AccelerogramFormatError(
-                path, line_nos[j], f"time step not uniform: t = {t[j]!r} s, expected "
-                f"{t[0] + dt * j!r} s for dt = {dt!r} s (deviation {dev[j]:.3g} s > time_tol·dt "
-                f"= {time_tol * dt:.3g} s); pass resample_dt to resample"
-            )
-        return cls(a, dt, float(t[0]), label, units)
+        a, dt, t0 = read_text(path, units, delimiter, columns, time_tol, resample_dt, max_bytes)
+        return cls(a, dt, t0, Path(path).stem if name is None else name, units)
 
     @classmethod
     def paper_cosine(
@@ -684,32 +508,6 @@ class Accelerogram:
         t_first = float(self._t[0]) if i == 0 else crossing(i - 1, i)
         t_last = float(self._t[-1]) if j == a.size - 1 else crossing(j + 1, j)
         return t_first, t_last
-
-
-def _parse_npts_dt(line: str, path: Path) -> tuple[int, float]:
-    """NPTS and DT [s] of AT2 header line 4, in the ``NPTS=, DT=`` or the older form."""
-    m_n, m_d = _NPTS_RE.search(line), _DT_RE.search(line)
-    if m_n and m_d:
-        npts, dt_text = int(m_n.group(1)), m_d.group(1)
-    elif m_n or m_d:
-        missing = "DT" if m_n else "NPTS"
-        raise AccelerogramFormatError(
-            path, 4, f"header line 4 has no {missing}= entry; got {line.strip()!r}"
-        )
-    else:
-        m_old = _OLD_FORM_RE.match(line)
-        if not m_old:
-            raise AccelerogramFormatError(
-                path, 4, "header line 4 must give NPTS and DT, as 'NPTS=  nnnn, DT=  .0050 "
-                f"SEC' or '  nnnn  .0050  NPTS, DT'; got {line.strip()!r}"
-            )
-        npts, dt_text = int(m_old.group(1)), m_old.group(2)
-    dt = _to_float(dt_text)
-    if npts < 2:
-        raise AccelerogramFormatError(path, 4, f"NPTS must be at least 2; got {npts}")
-    if not dt > 0.0:
-        raise AccelerogramFormatError(path, 4, f"DT must be > 0 s; got {dt_text!r}")
-    return npts, dt
 
 
 # --------------------------------------------------------------------------------------------
