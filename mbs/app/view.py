@@ -11,7 +11,7 @@ import numpy as np
 
 from ..base.errors import ModelError
 from ..solve.result import Result
-from ..viz.scene import _prepare_view, export_result_html
+from ..viz.scene import _prepare_view, export_result_html, finite_samples
 from ..viz.viewer import serve_forever
 from .registry import (
     ModelImportError,
@@ -78,6 +78,11 @@ def _load_run(target: str):
     if list(cm.q_names) != list(result.coord_names):
         raise UsageError(f"the model rebuilt from {file} has coordinates {cm.q_names}, the "
                          f"result {result.coord_names}")
+    if result.t.size == 0:
+        raise UsageError(f"{file} has no samples to show")
+    if finite_samples(result) == 0:
+        raise UsageError(f"{file} has no finite sample to show: its first sample (time and "
+                         "coordinates) is not finite")
     return cm, result
 
 
@@ -87,7 +92,8 @@ def view_command(args) -> int:
     Loads ``result.npz`` (from a run directory, or the file itself), rebuilds the model from
     the result's metadata (model, scenario, parameters, the module's ``prepare`` hook), and
     either writes the page to FILE (exit 0) or serves it live on loopback, printing the URL,
-    until Ctrl-C (exit 0). Usage errors raise :class:`mbs.app.usage.UsageError`.
+    until Ctrl-C (exit 0). Of a result that turns non-finite, the finite leading part plays,
+    and the title says so. Usage errors raise :class:`mbs.app.usage.UsageError`.
     """
     speed = float(getattr(args, "speed", 1.0) or 1.0)
     if not np.isfinite(speed) or speed <= 0.0:

@@ -4,6 +4,8 @@ that playback shows.
 * :class:`VisualObject` — a named mesh in its own local frame, with a colour;
 * :class:`Animation` — frame times and, per object name, the object's world pose at every frame
   as a homogeneous transform, plus optional polylines ("traces") such as the path of a point;
+* :func:`animated_bounds` — the world bounds of posed objects and traces over the frames, for
+  sizing the ground and aiming the camera;
 * :func:`keyframe_indices` — the frames kept so that playback shows at most ``max_fps`` frames
   per second;
 * :func:`mode_shape_animation` — a looping animation of a periodic motion such as an eigenmode.
@@ -13,6 +15,7 @@ Nothing here depends on meshcat. World frame: ``z`` up, metres, seconds.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
@@ -24,6 +27,7 @@ __all__ = [
     "Animation",
     "Keyframes",
     "VisualObject",
+    "animated_bounds",
     "check_scene",
     "keyframe_indices",
     "mode_shape_animation",
@@ -217,6 +221,49 @@ def check_scene(objects: Sequence[VisualObject], animation: Animation) -> list[V
             f"animation has poses for unknown object(s) {unknown}; valid names: {sorted(seen)}"
         )
     return objs
+
+
+def animated_bounds(
+    objects: Sequence[VisualObject],
+    animation: Animation,
+    frames: np.ndarray | None = None,
+    *,
+    exclude: Sequence[str] = (),
+    limit: float = math.inf,
+) -> tuple[np.ndarray, np.ndarray]:
+    """World axis-aligned bounds ``(lo, hi)`` [m] of the objects posed at the frames, and of the
+    traces.
+
+    The bounds take the corners of each object's mesh box at every frame in ``frames`` (all
+    frames when None; objects without poses stay where they are) and every trace point. Points
+    that are not finite or have a coordinate beyond ``±limit`` [m] are left out, so the bounds
+    are finite and within ``±limit``; objects named in ``exclude`` are left out too. When no
+    point remains, ``lo`` is ``+inf`` and ``hi`` is ``-inf``.
+    """
+    skip = set(exclude)
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    chunks: list[np.ndarray] = []
+    for o in objects:
+        if o.name in skip:
+            continue
+        corners = trimesh.bounds.corners(o.mesh.bounds)
+        T = animation.poses.get(o.name)
+        if T is None:
+            chunks.append(corners)
+            continue
+        if frames is not None:
+            T = T[frames]
+        with np.errstate(over="ignore", invalid="ignore"):
+            pts = np.einsum("fij,cj->fci", T[:, :3, :3], corners) + T[:, None, :3, 3]
+        chunks.append(pts.reshape(-1, 3))
+    chunks += list(animation.traces.values())
+    for pts in chunks:
+        ok = np.all(np.isfinite(pts) & (np.abs(pts) <= limit), axis=1)
+        if ok.any():
+            lo = np.minimum(lo, pts[ok].min(axis=0))
+            hi = np.maximum(hi, pts[ok].max(axis=0))
+    return lo, hi
 
 
 # ----------------------------------------------------------------------------------------------

@@ -22,7 +22,9 @@ spring–damper names, with ``/`` written ``%2F``):
   crowd together as it shortens, as the turns of a coil spring do;
 * a checkered ground plane just below the lowest point the scene reaches [``ground``], its cells
   aligned with the world origin, and the world axes standing on its corner nearest (−x, −y)
-  [``axes``], x red, y green, z blue.
+  [``axes``], x red, y green, z blue. Its extent is bounded (within ``±MAX_EXTENT·L``, at
+  most ``MAX_GROUND_CELLS`` cells a side, larger cells for a larger footprint), so that a
+  diverged run still gets a ground.
 
 Flexible bodies are drawn deformed: one thin tube segment between consecutive nodes
 [``body/<b>/seg<k>``], over the user's visuals if it has any.
@@ -48,6 +50,8 @@ from .viewer import VisualObject
 
 __all__ = [
     "GENERATED_OPACITY",
+    "MAX_EXTENT",
+    "MAX_GROUND_CELLS",
     "PALETTE",
     "SPRING_COILS",
     "Binding",
@@ -75,6 +79,11 @@ PALETTE: tuple[tuple[float, float, float], ...] = (
 )
 #: Number of rings drawn per spring–damper.
 SPRING_COILS = 12
+#: Positions farther than this × the model size L from the origin (in any coordinate) are
+#: absurd — a diverged run: the scene clips them there and leaves them out of its bounds.
+MAX_EXTENT = 1e6
+#: At most this many checker cells along each side of the ground.
+MAX_GROUND_CELLS = 100
 
 GENERATED_OPACITY = 0.6  # generated inertia shapes are translucent
 POINT_COLOR = (0.12, 0.12, 0.14)
@@ -313,18 +322,39 @@ def _checker_ground(lo: np.ndarray, hi: np.ndarray, z: float, cell: float) -> tr
 def ground_objects(lo: np.ndarray, hi: np.ndarray, size: float) -> list[VisualObject]:
     """The ground — a checkerboard of 1-2-5 cells a little larger than the footprint of
     [lo, hi] and of the origin, 0.15·L below the lowest point (or below z = 0 if that is lower)
-    — and the world axes standing on its corner nearest (−x, −y)."""
-    if not np.all(np.isfinite(lo)):
+    — and the world axes standing on its corner nearest (−x, −y).
+
+    The extent stays finite and bounded: non-finite bounds fall back to the model's size,
+    bounds beyond ``±MAX_EXTENT·L`` are clipped there, and the cells grow (1-2-5 steps) until
+    there are at most ``MAX_GROUND_CELLS`` along each side."""
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
         lo, hi = -0.5 * size * np.ones(3), 0.5 * size * np.ones(3)
-    cell = nice_floor(size / 4.0)
+    reach = MAX_EXTENT * size
+    lo, hi = np.clip(lo, -reach, reach), np.clip(hi, -reach, reach)
     margin = 0.2 * size
     z = min(float(lo[2]), 0.0) - 0.15 * size
     g_lo, g_hi = np.minimum(lo, 0.0) - margin, np.maximum(hi, 0.0) + margin
+    cell = nice_floor(size / 4.0)
+    while _cell_count(g_lo, g_hi, cell) > MAX_GROUND_CELLS:
+        cell = _nice_next(cell)
     mesh = _checker_ground(g_lo, g_hi, z, cell)
     corner = np.array([mesh.bounds[0, 0] + 0.5 * cell, mesh.bounds[0, 1] + 0.5 * cell, z])
     axes = geometry.axes_triad(_AXES_SIZE * size)
     axes.apply_translation(corner)
     return [VisualObject("ground", mesh, GROUND_COLORS[0]), VisualObject("axes", axes)]
+
+
+def _cell_count(lo: np.ndarray, hi: np.ndarray, cell: float) -> int:
+    """The larger number of checker cells of ``cell`` metres along x or y over [lo, hi]."""
+    return max(math.ceil(hi[k] / cell) - math.floor(lo[k] / cell) for k in (0, 1))
+
+
+def _nice_next(x: float) -> float:
+    """The 1-2-5 number after ``x`` (itself a 1-2-5 number): 1 → 2 → 5 → 10."""
+    k = math.floor(math.log10(x) + 1e-9)
+    mult = x / 10.0**k
+    return (2.0 if mult < 1.5 else 5.0 if mult < 3.5 else 10.0) * 10.0**k
 
 
 def nice_floor(x: float) -> float:

@@ -17,6 +17,13 @@ rate. A scalar applies to every free (not prescribed) translational coordinate; 
 (ground motion) are drawn as given unless named in a ``{coordinate: factor}`` mapping. Everything
 attached to the bodies — visuals, points, spring coils, traces — follows the magnified poses.
 
+Diverged results: a run that diverged still gets its page. Only the leading samples whose time
+and coordinates are all finite are drawn; positions beyond ``±MAX_EXTENT·L`` [m] from the
+origin (:data:`mbs.viz.objects.MAX_EXTENT`) are clipped there, and frames from the first one
+whose poses are still not finite are dropped. The page title says what was left out, and the
+ground, camera and traces are sized from the finite, clipped positions
+(:func:`mbs.viz.animation.animated_bounds`).
+
 World frame: ``z`` up, metres, seconds.
 """
 
@@ -35,7 +42,9 @@ from ..base.codes import FREE, PRISMATIC
 from ..base.errors import ModelError
 from ..solve.result import Result
 from . import geometry
+from .animation import animated_bounds
 from .objects import (
+    MAX_EXTENT,
     PALETTE,
     SPRING_COILS,
     Scene,
@@ -49,7 +58,7 @@ from .objects import (
     scene_objects,
     world_poses,
 )
-from .viewer import Animation, VisualObject, export_html, keyframe_indices
+from .viewer import Animation, export_html, keyframe_indices
 
 __all__ = [
     "PALETTE",
@@ -57,33 +66,13 @@ __all__ = [
     "add_mesh_body",
     "auto_scale",
     "export_result_html",
+    "finite_samples",
     "result_animation",
     "scene_objects",
 ]
 
 TRACE_COLOR = (0.86, 0.10, 0.16)
 MAX_TRACE_POINTS = 20_000
-
-
-def _animated_bounds(objects: Sequence[VisualObject], anim: Animation
-                     ) -> tuple[np.ndarray, np.ndarray]:
-    """World bounds of the objects (but the ground and axes) over all frames, and traces."""
-    lo = np.full(3, np.inf)
-    hi = np.full(3, -np.inf)
-    for o in objects:
-        if o.name in ("ground", "axes"):
-            continue
-        corners = trimesh.bounds.corners(o.mesh.bounds)
-        T = anim.poses.get(o.name)
-        if T is None:
-            pts = corners
-        else:
-            pts = (np.einsum("fij,cj->fci", T[:, :3, :3], corners)
-                   + T[:, None, :3, 3]).reshape(-1, 3)
-        lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
-    for p in anim.traces.values():
-        lo, hi = np.minimum(lo, p.min(axis=0)), np.maximum(hi, p.max(axis=0))
-    return lo, hi
 
 
 # ----------------------------------------------------------------------------------------------
@@ -155,14 +144,16 @@ def auto_scale(cm, result, fraction: float = 0.2) -> float:
     """A magnification that makes small displacements visible: 1 when the largest excursion of
     a free translational coordinate from its reference value ``cm.q0`` already exceeds 5 % of
     the model size L, otherwise the largest 1-2-5 number that draws it at most ``fraction``·L.
+    Only the finite leading samples count (:func:`finite_samples`).
     """
     _check_result(cm, result)
     trans = _translational_coordinates(cm)
     prescribed = {int(i) for i in cm.arrays.presc_q}
     idx = [i for i in trans.values() if i not in prescribed]
-    if not idx or result.q.shape[0] == 0:
+    q = np.asarray(result.q, dtype=float)[:finite_samples(result)]
+    if not idx or q.shape[0] == 0:
         return 1.0
-    excursion = float(np.max(np.abs(result.q[:, idx] - cm.q0[idx])))
+    excursion = float(np.max(np.abs(q[:, idx] - cm.q0[idx])))
     L = _build_scene_size(cm)
     if excursion <= 0.0 or excursion >= 0.05 * L:
         return 1.0
@@ -172,6 +163,30 @@ def auto_scale(cm, result, fraction: float = 0.2) -> float:
 def _build_scene_size(cm) -> float:
     r0, A0 = rest_poses(cm)
     return model_size(cm, r0, A0)
+
+
+def finite_samples(result) -> int:
+    """The number of leading samples of ``result`` whose time and coordinates are all finite
+    (the part of a diverged run that can be drawn)."""
+    t = np.asarray(result.t, dtype=float)
+    q = np.asarray(result.q, dtype=float).reshape(t.size, -1)
+    bad = ~(np.isfinite(t) & np.all(np.isfinite(q), axis=1))
+    return int(np.argmax(bad)) if bad.any() else int(t.size)
+
+
+def _finite_part(result) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Times (n,) [s] and coordinates (n, nq) of the finite leading samples, and a note for
+    the title when samples were left out; ``ValueError`` when not even the first is finite."""
+    n = finite_samples(result)
+    t, q = np.asarray(result.t, dtype=float), np.asarray(result.q, dtype=float)
+    if n == 0:
+        raise ValueError("the result has no finite sample to animate: its first sample "
+                         f"(t = {t[0]:g} s) is not finite")
+    notes = []
+    if n < t.size:
+        at = f"t = {t[n]:.4g} s" if np.isfinite(t[n]) else f"sample {n}"
+        notes.append(f"not finite from {at} on: shown to t = {t[n - 1]:.4g} s")
+    return t[:n], q[:n], notes
 
 
 def _check_result(cm, result) -> None:
@@ -258,14 +273,25 @@ def _auto_traces(cm) -> dict[str, str]:
     return {cm.body_names[b]: "world" for b in range(m.nb) if m.mass[b] > 0.0 and moves[b]}
 
 
-def _animation(cm, scene: Scene, result, frames: np.ndarray, scale, traces) -> Animation:
+def _animation(cm, scene: Scene, t: np.ndarray, q: np.ndarray, frames: np.ndarray, scale,
+               traces) -> tuple[Animation, list[str]]:
+    """The animation of samples ``frames`` of times t (nt,) [s] and coordinates q (nt, nq), all
+    finite, and the notes on what was clipped or dropped (module docstring)."""
     factors = _scale_factors(cm, scale)
     q0 = cm.q0
 
     def drawn(q: np.ndarray) -> np.ndarray:
         return q0 + factors * (q - q0)
 
-    r, A = world_poses(cm, drawn(np.asarray(result.q, dtype=float)[frames]))
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _posed(cm, scene, t, q, frames, drawn, traces)
+
+
+def _posed(cm, scene: Scene, t: np.ndarray, q: np.ndarray, frames: np.ndarray, drawn,
+           traces) -> tuple[Animation, list[str]]:
+    """The poses of the scene's moving objects at samples ``frames`` of the magnified
+    coordinates ``drawn(q)`` and the traces over all samples, bounded by :func:`_bounded`."""
+    r, A = world_poses(cm, drawn(q[frames]))
     nf = frames.size
     body_T = np.zeros((nf, cm.arrays.nb, 4, 4))
     body_T[:, :, :3, :3] = A
@@ -280,7 +306,7 @@ def _animation(cm, scene: Scene, result, frames: np.ndarray, scale, traces) -> A
         directions = [_align_z(_directions(pts[:, b[s]] - pts[:, a[s]]))
                       for s in range(len(a))]
     node_world: dict[int, np.ndarray] = {}
-    qf = drawn(np.asarray(result.q, dtype=float)[frames])
+    qf = drawn(q[frames])
     for obj, bnd in zip(scene.objects, scene.bindings):
         if bnd is None:
             continue
@@ -309,12 +335,50 @@ def _animation(cm, scene: Scene, result, frames: np.ndarray, scale, traces) -> A
         if not isinstance(traces, Mapping):
             raise TypeError(f"traces must be a dict body -> 'world' | 'parent' | body name, "
                             f"got {type(traces).__name__}")
-        nt = result.t.size
-        if nt >= 2:
-            every = _frame_indices(nt, MAX_TRACE_POINTS)
-            rt, At = world_poses(cm, drawn(np.asarray(result.q, dtype=float)[every]))
+        if t.size >= 2:
+            every = _frame_indices(t.size, MAX_TRACE_POINTS)
+            rt, At = world_poses(cm, drawn(q[every]))
             paths = _trace_paths(cm, traces, rt, At)
-    return Animation(np.asarray(result.t, dtype=float)[frames], poses, paths)
+    return _bounded(t[frames], poses, paths, MAX_EXTENT * scene.size)
+
+
+def _bounded(times: np.ndarray, poses: dict[str, np.ndarray], paths: dict[str, np.ndarray],
+             reach: float) -> tuple[Animation, list[str]]:
+    """The animation with positions clipped to ``±reach`` [m], the frames from the first
+    non-finite pose on dropped and each trace cut before its first non-finite point (a trace
+    of fewer than 2 points is left out); and notes saying what was clipped or dropped."""
+    clipped = False
+    for T in poses.values():
+        p = T[:, :3, 3]
+        far = np.abs(p) > reach  # False for NaN, True for ±inf
+        if far.any():
+            clipped = True
+            T[:, :3, 3] = np.where(far, np.sign(p) * reach, p)
+    ok = np.ones(times.size, dtype=bool)
+    for T in poses.values():
+        ok &= np.all(np.isfinite(T), axis=(1, 2))
+    nf = int(np.argmax(~ok)) if not ok.all() else times.size
+    if nf == 0:
+        raise ValueError(f"the poses at the first frame (t = {times[0]:g} s) are not finite")
+    notes = []
+    if nf < times.size:
+        notes.append(f"poses not finite from t = {times[nf]:.4g} s on: shown to "
+                     f"t = {times[nf - 1]:.4g} s")
+    kept_paths = {}
+    for name, p in paths.items():
+        far = np.abs(p) > reach
+        if far.any():
+            clipped = True
+            p = np.where(far, np.sign(p) * reach, p)
+        bad = ~np.all(np.isfinite(p), axis=1)
+        n = int(np.argmax(bad)) if bad.any() else p.shape[0]
+        if n >= 2:
+            kept_paths[name] = p[:n]
+    if clipped:
+        notes.insert(0, f"positions beyond {MAX_EXTENT:.0e} × the model size (±{reach:.3g} m) "
+                        "clipped")
+    kept = {name: T[:nf] for name, T in poses.items()}
+    return Animation(times[:nf], kept, kept_paths), notes
 
 
 def result_animation(
@@ -349,11 +413,13 @@ def result_animation(
     Animation
         Times ``result.t`` of the kept frames and a (F, 4, 4) pose per moving object: the body
         pose times the object's local placement; spring coils placed on the line of the
-        element's end points.
+        element's end points. Of a diverged result, only the finite part, positions clipped
+        (module docstring).
     """
     _check_result(cm, result)
-    frames = _frame_indices(result.t.size, max_frames)
-    return _animation(cm, build_scene(cm), result, frames, scale, traces)
+    t, q, _ = _finite_part(result)
+    frames = _frame_indices(t.size, max_frames)
+    return _animation(cm, build_scene(cm), t, q, frames, scale, traces)[0]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -370,21 +436,25 @@ def _title(cm, result, scale_text: str) -> str:
 def _prepare_view(cm, result, scale, speed, max_fps, traces):
     """Objects, animation (at the playback keyframes), title and viewer options."""
     _check_result(cm, result)
+    t, q, notes = _finite_part(result)
     if scale is None:
         scale = auto_scale(cm, result)
     if traces == "auto":
         traces = _auto_traces(cm)
     scene = build_scene(cm)
-    keys = keyframe_indices(result.t, speed=speed, max_fps=max_fps)
-    anim = _animation(cm, scene, result, keys.indices, scale, traces)
+    keys = keyframe_indices(t, speed=speed, max_fps=max_fps)
+    anim, clip_notes = _animation(cm, scene, t, q, keys.indices, scale, traces)
     # The ground goes below the lowest point reached in the animation.
-    ground = ground_objects(*_animated_bounds(scene.objects, anim), scene.size)
+    bounds = animated_bounds(scene.objects, anim, exclude=("ground", "axes"),
+                             limit=MAX_EXTENT * scene.size)
+    ground = ground_objects(*bounds, scene.size)
     objects = [o for o in scene.objects if o.name not in ("ground", "axes")] + ground
     if isinstance(scale, Mapping):
         text = " — displacements magnified (" + ", ".join(
             f"{k} ×{float(v):g}" for k, v in scale.items()) + ")"
     else:
         text = f" — displacements ×{float(scale):g}" if float(scale) != 1.0 else ""
+    text += "".join(f" — {note}" for note in notes + clip_notes)
     options = {"speed": speed, "max_fps": max_fps, "grid": False, "axes": False,
                "trace_color": TRACE_COLOR}
     return objects, anim, _title(cm, result, text), options

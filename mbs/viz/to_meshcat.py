@@ -22,7 +22,14 @@ import numpy as np
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from .animation import Animation, Keyframes, VisualObject, check_scene, keyframe_indices
+from .animation import (
+    Animation,
+    Keyframes,
+    VisualObject,
+    animated_bounds,
+    check_scene,
+    keyframe_indices,
+)
 
 __all__ = ["animation_to_meshcat", "ground_grid"]
 
@@ -66,22 +73,9 @@ def _quaternions_xyzw(R: np.ndarray) -> np.ndarray:
 def _scene_bounds(
     objects: Sequence[VisualObject], animation: Animation, frames: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """World axis-aligned bounds of all objects over the kept frames and of the traces."""
-    lo = np.full(3, np.inf)
-    hi = np.full(3, -np.inf)
-    for o in objects:
-        b = o.mesh.bounds
-        corners = np.array(
-            [[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
-        )
-        T = animation.poses.get(o.name)
-        T = np.eye(4)[None] if T is None else T[frames]
-        pts = np.einsum("fij,cj->fci", T[:, :3, :3], corners) + T[:, None, :3, 3]
-        lo = np.minimum(lo, pts.reshape(-1, 3).min(axis=0))
-        hi = np.maximum(hi, pts.reshape(-1, 3).max(axis=0))
-    for p in animation.traces.values():
-        lo = np.minimum(lo, p.min(axis=0))
-        hi = np.maximum(hi, p.max(axis=0))
+    """World axis-aligned bounds of all objects over the kept frames and of the traces (their
+    finite points, :func:`~mbs.viz.animation.animated_bounds`); ±1 m when there are none."""
+    lo, hi = animated_bounds(objects, animation, frames)
     if not np.all(np.isfinite(lo)):
         lo, hi = -np.ones(3), np.ones(3)
     return lo, hi
