@@ -12,10 +12,10 @@ MODEL is a built-in model's name (``mbs models`` lists them), a module name
 (name, default, unit, valid range, meaning) and its scenarios.
 
 Usage errors (unknown model, scenario or parameter, a value that does not parse or breaks the
-parameter's rule, a model module that raises while it is imported) print one line and exit
-with code 2 before anything is built or simulated; a simulation that fails exits with code 1
-after writing what it has. Key figures print with their units (the model's ``FIGURES``), to
-5 significant digits.
+parameter's rule, a model module that raises while it is imported, an output directory that
+cannot be written) print one line and exit with code 2 before anything is built or
+simulated; a simulation that fails exits with code 1 after writing what it has. Key figures
+print with their units (the model's ``FIGURES``), to 5 significant digits.
 """
 
 from __future__ import annotations
@@ -31,12 +31,12 @@ from types import ModuleType
 import numpy as np
 
 from ..base.errors import ModelError
-from ..base.files import write_json_atomic
+from ..base.files import staged_directory, write_json_atomic
 from ..base.parameters import has_unit, is_flag, is_integer
 from ..excitation.ground import base_loads
 from ..solve.simulate import METHODS
 from .registry import ModelLoadError, list_models, load_model, model_label, resolve_parameters
-from .runner import run_scenario
+from .runner import run_directory_problem, run_scenario
 from .sweep import add_sweep_parser, cmd_sweep
 from .usage import (
     EXIT_FAILED,
@@ -208,12 +208,13 @@ def cmd_run(args) -> int:
     if not np.isfinite(t_end) or not t_end > 0:
         raise UsageError(f"--t-end must be > 0 s and finite, got {t_end}")
     out = Path(args.out) if args.out else Path("out") / model_name / scenario
+    problem = run_directory_problem(out)
+    if problem is not None:
+        raise UsageError(f"cannot write the output directory {str(out)!r}: {problem}")
     t_start = time.perf_counter()
     progress = False if args.no_progress else None
     cm, result, figures = run_scenario(module, scenario, params, t_end, progress=progress,
                                        method=args.method)
-    out.mkdir(parents=True, exist_ok=True)
-    result.save(out / "result.npz")
     reactions = {}
     for k, name in enumerate(result.reaction_names):
         reactions[name] = float(np.nanmax(np.abs(result.reactions[:, k])))
@@ -227,30 +228,40 @@ def cmd_run(args) -> int:
         "n_dof": cm.n_dof, "coordinates": cm.q_names, "t_end": float(result.t[-1]),
         "status": result.status, "message": result.message, "steps": result.nsteps,
         "rhs_evaluations": result.nfev, "rejected_steps": result.nrejected,
-        "wall_time": result.wall_time, "total_time": time.perf_counter() - t_start,
+        "wall_time": result.wall_time, "total_time": None,
         "peak_reactions": reactions, **figures,
     }
-    files = ["result.npz", "summary.json"]
-    if not args.no_plots and hasattr(module, "plots") and result.t.size > 1:
-        try:
-            import matplotlib  # noqa: F401 (optional dependency)
-        except ImportError:
-            print("mbs: matplotlib is not installed; skipping plots "
-                  "(pip install 'mbs[plot]')", file=sys.stderr)
-        else:
-            files += [Path(p).name for p in module.plots(result, params, scenario, out)]
-    if not args.no_viewer:
-        # Imported here: the scene (trimesh, meshcat) adds 0.3-0.45 s to the 1.0-1.4 s of
-        # `mbs --help` (measured with python -X importtime); without it, no page is written.
-        try:
-            from ..viz.scene import export_result_html
-        except ImportError:
-            pass
-        else:
-            export_result_html(cm, result, out / "viewer.html")
-            files.append("viewer.html")
-    summary["files"] = files
-    write_json_atomic(out / "summary.json", summary)
+    try:
+        # Written into a new directory beside out, which replaces out once all is written.
+        with staged_directory(out) as work:
+            result.save(work / "result.npz")
+            summary["total_time"] = time.perf_counter() - t_start
+            files = ["result.npz", "summary.json"]
+            if not args.no_plots and hasattr(module, "plots") and result.t.size > 1:
+                try:
+                    import matplotlib  # noqa: F401 (optional dependency)
+                except ImportError:
+                    print("mbs: matplotlib is not installed; skipping plots "
+                          "(pip install 'mbs[plot]')", file=sys.stderr)
+                else:
+                    files += [Path(p).name
+                              for p in module.plots(result, params, scenario, work)]
+            if not args.no_viewer:
+                # Imported here: the scene (trimesh, meshcat) adds 0.3-0.45 s to the 1.0-1.4 s
+                # of `mbs --help` (measured with python -X importtime); without it, no page.
+                try:
+                    from ..viz.scene import export_result_html
+                except ImportError:
+                    pass
+                else:
+                    export_result_html(cm, result, work / "viewer.html")
+                    files.append("viewer.html")
+            summary["files"] = files
+            write_json_atomic(work / "summary.json", summary)
+    except OSError as exc:
+        print(f"mbs: error: cannot write the output directory {str(out)!r}: {exc}",
+              file=sys.stderr)
+        return EXIT_FAILED
     print(f"{model_name}/{scenario}: {result.message}")
     print_figures(module, figures)
     print(f"  wrote {', '.join(files)} to {out}")
@@ -317,7 +328,8 @@ def _build(epilogs: dict[str, str] | None = None):
     r.add_argument("--t-end", type=float, metavar="T",
                    help="end time of the simulation [s] (default: the scenario's t_end)")
     r.add_argument("--out", metavar="DIR",
-                   help="output directory (default: out/MODEL/SCENARIO)")
+                   help="output directory, replaced whole by the run's files once they are "
+                        "all written (default: out/MODEL/SCENARIO)")
     r.add_argument("--method", choices=list(METHODS), metavar="METHOD",
                    help=f"the integrator, one of {', '.join(METHODS)} (default: the "
                         f"scenario's, else dopri5)")

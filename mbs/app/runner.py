@@ -4,13 +4,43 @@ result. ``mbs run``, every case of a sweep and the models' own scripts go throug
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
+from pathlib import Path
 from types import ModuleType
 
+from ..base.files import output_directory_problem
 from ..core.compiled import CompiledModel
 from ..solve.result import Result
 from ..solve.simulate import simulate
 from .registry import model_label, model_source, resolve_parameters
+
+#: The files by which a directory is known as the output of a run, which a new run may replace.
+RUN_MARKERS = ("summary.json", "result.npz")
+
+
+def run_directory_problem(path: str | os.PathLike) -> str | None:
+    """Why a run cannot write its output directory ``path``, or None when it can; checked
+    before the simulation, so that a run is never lost to its output directory.
+
+    The run is written into a new directory beside ``path`` and then replaces it (see
+    :func:`mbs.base.files.staged_directory`), so ``path`` must be writable or creatable (see
+    :func:`mbs.base.files.output_directory_problem`) and, when it exists, be empty or hold the
+    output of an earlier run (one of :data:`RUN_MARKERS` and no sub-directories): a directory
+    of other files is not replaced.
+    """
+    problem = output_directory_problem(path)
+    if problem is not None:
+        return problem
+    target = Path(path)
+    if target.is_dir():
+        entries = list(target.iterdir())
+        if entries and (any(e.is_dir() for e in entries)
+                        or not any((target / m).is_file() for m in RUN_MARKERS)):
+            return (f"the directory holds files that are not the output of a run (a run "
+                    f"replaces the whole directory; none of {', '.join(RUN_MARKERS)} is "
+                    f"there, or it has sub-directories)")
+    return None
 
 
 def scenario_name(module: ModuleType, scenario: str | None) -> str:

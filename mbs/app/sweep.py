@@ -7,14 +7,16 @@ The grid is full factorial (the last key varies fastest). Every case has a stabl
 the model, the scenario, the resolved parameters and the end time, so that a sweep interrupted
 part-way resumes where it stopped: the finished cases are appended, one JSON line each, to
 ``DIR/cases.jsonl`` as they come in, and a re-run with the same ``DIR`` runs only the ids that
-are not there. At the end ``DIR/sweep.csv`` holds one row per case (in case order) and
-``DIR/sweep.png`` a map of one key figure over the grid.
+are not there. One sweep at a time runs in a ``DIR``: it holds the lock file
+``DIR/sweep.lock`` (its process id) while it runs, and a second one is refused at once. At the
+end ``DIR/sweep.csv`` holds one row per case (in case order) and ``DIR/sweep.png`` a map of one
+key figure over the grid.
 
 Cases run locally in a :class:`concurrent.futures.ProcessPoolExecutor` (spawn start method;
-the numba kernels are loaded from their on-disk cache, so workers start in a few seconds), or
-on a ``dask.distributed`` cluster given by its scheduler address or a ``distributed.Client``.
-A case that raises, or whose simulation fails, is recorded with its error message; it never
-stops the sweep.
+the numba kernels are loaded from their on-disk cache, so workers start in a few seconds; they
+end when the sweep's process does, see :mod:`mbs.app.workers`), or on a ``dask.distributed``
+cluster given by its scheduler address or a ``distributed.Client``. A case that raises, or
+whose simulation fails, is recorded with its error message; it never stops the sweep.
 
 Every case goes through :func:`mbs.app.runner.run_scenario`, the path from a scenario to a
 simulated result that ``mbs run`` takes too (importable from here as well). The map plots the
@@ -30,19 +32,18 @@ import io
 import itertools
 import json
 import math
-import multiprocessing
 import os
 import sys
 import time
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 
-from ..base.files import write_atomic
+from ..base.files import DirectoryLock, DirectoryLockedError, write_atomic
 from .registry import (
     MODEL_PACKAGE,
     ModelLoadError,
@@ -54,6 +55,7 @@ from .registry import (
 )
 from .runner import end_time, run_scenario, scenario_name
 from .usage import EXIT_FAILED, UsageError, parse_value
+from .workers import process_pool
 
 #: The file of finished cases (one JSON record per line) inside a sweep's output directory.
 CASES_FILE = "cases.jsonl"
@@ -61,6 +63,8 @@ CASES_FILE = "cases.jsonl"
 TABLE_FILE = "sweep.csv"
 #: The map plot of one key figure over the grid.
 PLOT_FILE = "sweep.png"
+#: The lock file of a running sweep (its process id): one sweep at a time in a directory.
+LOCK_FILE = "sweep.lock"
 
 #: Case status values: the end was reached; the simulation stopped early (non-finite state,
 #: singular mass matrix, too many steps); it was interrupted (never stored, so it runs again on
@@ -346,8 +350,7 @@ def _lost(case: dict, exc: BaseException | None) -> dict:
 
 
 def _run_pool(pending: list[dict], workers: int, finish) -> None:
-    ctx = multiprocessing.get_context("spawn")
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    ex = process_pool(workers)  # its workers end when this process does, even by kill -9
     futures: dict = {}
     broken: BaseException | None = None
     try:
@@ -429,12 +432,27 @@ def sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     ``SUMMARY_KEYS``, whose second it marks). Cases whose worker died are
     reported as errors but not stored, so a re-run retries them. ``progress`` prints
     "12/64 cases done" lines on stderr.
+
+    A sweep owns its ``out`` while it runs: it holds the lock file ``out/sweep.lock`` (see
+    :class:`mbs.base.files.DirectoryLock`), released at the end, also on an error or Ctrl-C; a
+    second sweep into the same ``out`` raises :class:`mbs.base.files.DirectoryLockedError` (a
+    ``RuntimeError``) before it runs a case. A lock left by a killed sweep is taken over. The
+    worker processes end when this process does, even when it is killed.
     """
     module = _module(model)
     all_cases = cases(module, grid, scenario, t_end)
     if workers is not None and workers < 0:
         raise ValueError(f"workers must be ≥ 0, got {workers}")
-    outdir = Path(out) if out is not None else None
+    if out is None:
+        return _sweep(module, grid, all_cases, workers, scheduler, None, progress, figure)
+    with DirectoryLock(out, LOCK_FILE):
+        return _sweep(module, grid, all_cases, workers, scheduler, Path(out), progress, figure)
+
+
+def _sweep(module: ModuleType, grid: Mapping[str, Sequence], all_cases: list[dict],
+           workers: int | None, scheduler, outdir: Path | None, progress: bool,
+           figure: str | None) -> list[dict]:
+    """The body of :func:`sweep`, once ``outdir`` (if any) is locked."""
     records: dict[str, dict] = {}
     if outdir is not None:
         stored = _read_cases_file(outdir / CASES_FILE)
@@ -721,6 +739,8 @@ def cmd_sweep(args) -> int:
         records = sweep(module, grid, scenario=scenario, t_end=args.t_end,
                         workers=args.workers, scheduler=client, out=out,
                         progress=not args.no_progress, figure=figure)
+    except DirectoryLockedError as exc:
+        raise UsageError(f"another sweep is running in this directory: {exc}") from None
     except ValueError as exc:
         if figure is not None and "Invalid figure" in str(exc):
             raise UsageError(f"--figure: {exc} (the table is written to {out})") from None
