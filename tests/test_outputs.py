@@ -85,6 +85,17 @@ def test_the_command_line_says_it_in_one_line(tmp_path):
     assert p.stdout == ""  # nothing was simulated
 
 
+def test_a_sweep_into_an_unusable_directory_is_refused_before_any_case(tmp_path):
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x", encoding="utf-8")
+    p = run_cli("sweep", "rotor_column", "--grid", "tau=1.7:2:2", "--t-end", "1", "--out",
+                str(a_file / "sweep"))
+    assert p.returncode == 2, p.stderr
+    assert "Traceback" not in p.stderr
+    assert "is not a directory" in p.stderr and str(a_file / "sweep") in p.stderr
+    assert p.stdout == ""  # no case ran
+
+
 def test_the_current_directory_is_not_replaced(tmp_path, capsys, monkeypatch):
     (tmp_path / "summary.json").write_text("{}", encoding="utf-8")  # looks like a run
     monkeypatch.chdir(tmp_path)

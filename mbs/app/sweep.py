@@ -43,7 +43,12 @@ from types import ModuleType
 
 import numpy as np
 
-from ..base.files import DirectoryLock, DirectoryLockedError, write_atomic
+from ..base.files import (
+    DirectoryLock,
+    DirectoryLockedError,
+    output_directory_problem,
+    write_atomic,
+)
 from .registry import (
     MODEL_PACKAGE,
     ModelLoadError,
@@ -720,6 +725,9 @@ def cmd_sweep(args) -> int:
     except ValueError as exc:
         raise UsageError(f"--grid: {exc}") from None
     out = Path(args.out) if args.out else Path("out") / model_name / f"sweep-{scenario}"
+    problem = output_directory_problem(out)  # before any case runs; a used one is resumed
+    if problem is not None:
+        raise UsageError(f"cannot write the sweep directory {str(out)!r}: {problem}")
     figure = args.figure
     if figure is not None and figure in grid:
         raise UsageError(f"--figure {figure!r} is a grid key, not a key figure")
