@@ -106,10 +106,11 @@ def test_run_a_model_file_by_path_and_view_it(tmp_path):
     assert result.meta["model"] == "my_model"
     assert result.meta["model_source"] == str((tmp_path / "my_model.py").resolve())
     assert summary["theta_final"] == pytest.approx(float(result.coord("theta")[-1]))
-    # `mbs view` loads the model from the recorded file, from any directory
+    # `mbs view` loads the model from the file passed with --model, from any directory
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    v = run_cli("view", str(out), "--html", "page.html", cwd=elsewhere)
+    v = run_cli("view", str(out), "--model", str(tmp_path / "my_model.py"), "--html",
+                "page.html", cwd=elsewhere)
     assert v.returncode == 0, v.stderr
     assert "my_model.py" in v.stderr
     assert (elsewhere / "page.html").stat().st_size > 10_000
@@ -259,7 +260,8 @@ def test_view_names_the_model_file_that_raises(tmp_path):
 
         raise ImportError("edited since")
     """))
-    v = run_cli("view", str(out), "--html", str(tmp_path / "x.html"), cwd=tmp_path)
+    v = run_cli("view", str(out), "--model", "m.py", "--html", str(tmp_path / "x.html"),
+                cwd=tmp_path)
     err = v.stderr.strip().splitlines()[-1]
     assert v.returncode == 2 and "Traceback" not in v.stderr
     assert str((tmp_path / "m.py").resolve()) in err and "line 4: ImportError: edited since" in err

@@ -3,7 +3,7 @@
     mbs models
     mbs run MODEL [--scenario NAME] [--set KEY=VALUE ...] [--t-end T] [--out DIR]
     mbs analytic MODEL [--set KEY=VALUE ...] [--json]
-    mbs view DIR_OR_RESULT [--html FILE] [--scale S] [--speed V]
+    mbs view DIR_OR_RESULT [--model MODEL] [--html FILE] [--scale S] [--speed V]
     mbs sweep MODEL --grid KEY=START:STOP:N ... [--workers N] [--scheduler ADDRESS] [--out DIR]
 
 MODEL is a built-in model's name (``mbs models`` lists them), a module name
@@ -36,7 +36,7 @@ from ..base.parameters import has_unit, is_flag, is_integer
 from ..excitation.ground import base_loads
 from ..solve.simulate import METHODS
 from .registry import ModelLoadError, list_models, load_model, model_label, resolve_parameters
-from .runner import run_directory_problem, run_scenario
+from .runner import INTERRUPTED, run_directory_problem, run_scenario
 from .sweep import add_sweep_parser, cmd_sweep
 from .usage import (
     EXIT_FAILED,
@@ -47,6 +47,8 @@ from .usage import (
     format_number,
 )
 
+#: The exit code of a command interrupted by Ctrl-C (128 + SIGINT, as a shell reports it).
+EXIT_INTERRUPTED = 130
 #: Figures that ``mbs run`` adds for a model on a moving base (the base loads from the motion
 #: of every body, :func:`mbs.excitation.ground.base_loads`): unit and meaning.
 BASE_FIGURES = {
@@ -215,10 +217,12 @@ def cmd_run(args) -> int:
     progress = False if args.no_progress else None
     cm, result, figures = run_scenario(module, scenario, params, t_end, progress=progress,
                                        method=args.method)
+    interrupted = result.status == INTERRUPTED
     reactions = {}
     for k, name in enumerate(result.reaction_names):
         reactions[name] = float(np.nanmax(np.abs(result.reactions[:, k])))
-    if any(n.startswith("ground_") for n in cm.body_names) and result.t.size > 1:
+    moving_base = any(n.startswith("ground_") for n in cm.body_names)
+    if moving_base and result.t.size > 1 and not interrupted:
         loads = base_loads(cm, result)
         figures = {**figures,
                    "peak_base_shear": np.abs(loads["shear"]).max(axis=0).tolist(),
@@ -237,25 +241,8 @@ def cmd_run(args) -> int:
             result.save(work / "result.npz")
             summary["total_time"] = time.perf_counter() - t_start
             files = ["result.npz", "summary.json"]
-            if not args.no_plots and hasattr(module, "plots") and result.t.size > 1:
-                try:
-                    import matplotlib  # noqa: F401 (optional dependency)
-                except ImportError:
-                    print("mbs: matplotlib is not installed; skipping plots "
-                          "(pip install 'mbs[plot]')", file=sys.stderr)
-                else:
-                    files += [Path(p).name
-                              for p in module.plots(result, params, scenario, work)]
-            if not args.no_viewer:
-                # Imported here: the scene (trimesh, meshcat) adds 0.3-0.45 s to the 1.0-1.4 s
-                # of `mbs --help` (measured with python -X importtime); without it, no page.
-                try:
-                    from ..viz.scene import export_result_html
-                except ImportError:
-                    pass
-                else:
-                    export_result_html(cm, result, work / "viewer.html")
-                    files.append("viewer.html")
+            if not interrupted:
+                files += _extras(module, cm, result, params, scenario, work, args)
             summary["files"] = files
             write_json_atomic(work / "summary.json", summary)
     except OSError as exc:
@@ -265,7 +252,43 @@ def cmd_run(args) -> int:
     print(f"{model_name}/{scenario}: {result.message}")
     print_figures(module, figures)
     print(f"  wrote {', '.join(files)} to {out}")
+    if interrupted:
+        skipped = [what for what, skip in (
+            ("the key figures", hasattr(module, "summary")),
+            ("the base loads", moving_base),
+            ("the plots", not args.no_plots and hasattr(module, "plots")),
+            ("the viewer", not args.no_viewer)) if skip]
+        print(f"mbs: interrupted at t = {result.t[-1]:.6g} s; wrote {', '.join(files)} of the "
+              f"samples so far" + (f", skipped {', '.join(skipped)}" if skipped else ""),
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0 if result.success else EXIT_FAILED
+
+
+def _extras(module: ModuleType, cm, result, params: dict, scenario: str, work: Path,
+            args) -> list[str]:
+    """Write the model's plots and viewer.html of a run into ``work`` (unless ``args`` says
+    ``--no-plots``, ``--no-viewer``, or their libraries are missing); their file names."""
+    files = []
+    if not args.no_plots and hasattr(module, "plots") and result.t.size > 1:
+        try:
+            import matplotlib  # noqa: F401 (optional dependency)
+        except ImportError:
+            print("mbs: matplotlib is not installed; skipping plots "
+                  "(pip install 'mbs[plot]')", file=sys.stderr)
+        else:
+            files += [Path(p).name for p in module.plots(result, params, scenario, work)]
+    if not args.no_viewer:
+        # Imported here: the scene (trimesh, meshcat) adds 0.3-0.45 s to the 1.0-1.4 s
+        # of `mbs --help` (measured with python -X importtime); without it, no page.
+        try:
+            from ..viz.scene import export_result_html
+        except ImportError:
+            pass
+        else:
+            export_result_html(cm, result, work / "viewer.html")
+            files.append("viewer.html")
+    return files
 
 
 def cmd_analytic(args) -> int:
@@ -356,6 +379,10 @@ def _build(epilogs: dict[str, str] | None = None):
                        description="Replay a run in the browser, or write its page.")
     v.add_argument("path", metavar="DIR_OR_RESULT",
                    help="a run directory (written by mbs run) or its result.npz")
+    v.add_argument("--model", metavar="MODEL",
+                   help="rebuild the run's model from MODEL: a built-in model's name, a module "
+                        "name or a model file, whose code runs (default: the built-in model "
+                        "that the result names; a result of another model needs --model)")
     v.add_argument("--html", metavar="FILE",
                    help="write the page to FILE and exit (default: serve it live on "
                         "loopback until Ctrl-C)")
@@ -397,22 +424,22 @@ def _help_epilogs(argv: list[str]) -> dict[str, str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``mbs`` command ``argv`` (default: the process's arguments); returns the exit
+    code: 0, 1 (a failed run), 2 (a usage error) or 130 (interrupted by Ctrl-C, at any phase:
+    one line, no traceback)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = _build(_help_epilogs(argv))[0]
-    args = parser.parse_args(argv)
-    handler = {"models": cmd_models, "run": cmd_run, "analytic": cmd_analytic,
-               "view": cmd_view, "sweep": cmd_sweep}[args.command]
     try:
+        parser = _build(_help_epilogs(argv))[0]
+        args = parser.parse_args(argv)
+        handler = {"models": cmd_models, "run": cmd_run, "analytic": cmd_analytic,
+                   "view": cmd_view, "sweep": cmd_sweep}[args.command]
         return handler(args)
-    except UsageError as exc:
-        print(f"mbs: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except ModelError as exc:
+    except (UsageError, ModelError) as exc:
         print(f"mbs: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("mbs: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -15,6 +15,8 @@ from ..solve.result import Result
 from ..solve.simulate import simulate
 from .registry import model_label, model_source, resolve_parameters
 
+#: The status of a :class:`mbs.Result` whose simulation was interrupted (Ctrl-C).
+INTERRUPTED = 1
 #: The files by which a directory is known as the output of a run, which a new run may replace.
 RUN_MARKERS = ("summary.json", "result.npz")
 
@@ -79,7 +81,8 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     ``meta`` holds the model's short name ``model``, how it was loaded ``model_source`` (what
     :func:`mbs.load_model` takes to load it again: the resolved file of a model loaded from a
     file), the scenario and the parameters) and the summary's key figures (a dict, empty when
-    the module has no summary or the result has a single sample).
+    the module has no summary, the result has a single sample or its simulation was
+    interrupted: status :data:`INTERRUPTED`, when what is left of the run should end soon).
     """
     scenario = scenario_name(module, scenario)
     sc = module.SCENARIOS[scenario]
@@ -99,6 +102,6 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     if hasattr(module, "sensors"):
         result.sensors.update(module.sensors(result, params, scenario, compiled))
     figures = {}
-    if hasattr(module, "summary") and result.t.size > 1:
+    if hasattr(module, "summary") and result.t.size > 1 and result.status != INTERRUPTED:
         figures = module.summary(result, params, scenario)
     return compiled, result, figures

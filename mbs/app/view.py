@@ -14,23 +14,44 @@ from ..solve.result import Result
 from ..viz.scene import _prepare_view, export_result_html, finite_samples
 from ..viz.viewer import serve_forever
 from .registry import (
+    MODEL_PACKAGE,
     ModelImportError,
     UnknownModelError,
     is_model_path,
     list_models,
     load_model,
+    model_label,
     resolve_parameters,
 )
 from .usage import UsageError
 
 
-def _load_run(target: str):
+def _trusted_source(file: Path, meta: Mapping, model: str | None) -> str:
+    """What to load the model of the result ``file`` from: ``model``, the model the user
+    passed (``--model``), else the built-in model (of the installed ``mbs.models``) that the
+    result's metadata names by plain name. A result that records a module or a file, which
+    the user did not pass, is a usage error and nothing is imported: a result file does not
+    choose the code that runs."""
+    if model:
+        if is_model_path(model):
+            print(f"mbs view: loading the model file {model}", file=sys.stderr)
+        return model
+    source = str(meta.get("model_source") or meta.get("model"))
+    builtin = source.removeprefix(f"{MODEL_PACKAGE}.")
+    if builtin.isidentifier() and not builtin.startswith("_"):
+        return builtin
+    raise UsageError(f"{file} comes from model {source!r}, not a built-in model; mbs view "
+                     f"imports only the built-in models unless told: pass --model {source} "
+                     f"if you trust that code")
+
+
+def _load_run(target: str, model: str | None = None):
     """The result at ``target`` (a run directory or a ``.npz``) and its model, rebuilt.
 
-    The model is loaded as the run loaded it: ``meta["model_source"]`` (a module name, or the
-    resolved path of a model file), else ``meta["model"]`` (a built-in model's name, for results
-    written before the source was recorded). Like an import of the model, this runs the code
-    that the result's metadata names: view only results you trust.
+    The model is a built-in one that the result's metadata names (``meta["model_source"]``,
+    else ``meta["model"]``), or ``model``, the one the user passed (a built-in model's name,
+    a module name or a model file, see :func:`mbs.app.registry.load_model`); see
+    :func:`_trusted_source`.
     """
     p = Path(target)
     if not p.exists():
@@ -49,19 +70,20 @@ def _load_run(target: str):
         raise UsageError(f"cannot read a result from {file}: {exc}") from None
     meta = result.meta if isinstance(result.meta, Mapping) else {}
     name = meta.get("model")
-    if not name:
+    if not name and not model:
         raise UsageError(f"{file} has no model metadata (meta['model']); it was not written by "
                          "`mbs run` — export it from Python with mbs.viz.scene.export_result_html")
-    source = str(meta.get("model_source") or name)
-    if is_model_path(source):
-        print(f"mbs view: loading the model file {source}", file=sys.stderr)
+    source = _trusted_source(file, meta, model)
     try:
         module = load_model(source)
-    except UnknownModelError:
+    except UnknownModelError as exc:
+        if model:
+            raise UsageError(f"--model: {exc}") from None
         raise UsageError(f"{file} comes from model {source!r}, which is not a known model. "
                          f"Valid models: {', '.join(list_models())}") from None
     except ModelImportError as exc:
         raise UsageError(f"{file}: {exc}") from None
+    name = name or model_label(module)
     scenario = meta.get("scenario")
     if scenario is not None and scenario not in module.SCENARIOS:
         raise UsageError(f"{file}: unknown scenario {scenario!r} for model {name!r}. "
@@ -87,10 +109,11 @@ def _load_run(target: str):
 
 
 def view_command(args) -> int:
-    """``mbs view DIR_OR_RESULT [--html FILE] [--scale S] [--speed V]``.
+    """``mbs view DIR_OR_RESULT [--model MODEL] [--html FILE] [--scale S] [--speed V]``.
 
     Loads ``result.npz`` (from a run directory, or the file itself), rebuilds the model from
-    the result's metadata (model, scenario, parameters, the module's ``prepare`` hook), and
+    the result's metadata (a built-in model, or the ``--model`` the user passes; scenario,
+    parameters, the module's ``prepare`` hook), and
     either writes the page to FILE (exit 0) or serves it live on loopback, printing the URL,
     until Ctrl-C (exit 0). Of a result that turns non-finite, the finite leading part plays,
     and the title says so. Usage errors raise :class:`mbs.app.usage.UsageError`.
@@ -101,7 +124,7 @@ def view_command(args) -> int:
     scale = getattr(args, "scale", None)
     if scale is not None and not (np.isfinite(scale) and scale > 0.0):
         raise UsageError(f"--scale must be > 0, got {scale}")
-    cm, result = _load_run(args.path)
+    cm, result = _load_run(args.path, getattr(args, "model", None))
     if getattr(args, "html", None):
         out = Path(args.html)
         if not out.parent.is_dir():
