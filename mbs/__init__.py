@@ -14,25 +14,40 @@ signatures) → ``flex`` (flexible bodies) → ``core`` (builder, compile, kerne
 (CLI, registry, sweeps). ``docs/architecture.md`` has the picture.
 """
 
+import importlib
 import sys
 
-from .app.registry import list_models, load_model
-from .base.errors import ModelError, SimulationError
-from .base.signatures import USER_FORCE_SIGNATURE, USER_MOTION_SIGNATURE
-from .core import prescribed
-from .core.compiled import CompiledModel
-from .core.joints import Fixed, Free, Prismatic, Revolute
-from .core.model import Model
-from .excitation import ground
-from .flex import fem, flexible
-from .solve.result import Result
-from .solve.simulate import simulate
+#: The public names and the modules that define them, imported on first use, so that
+#: ``import mbs`` is quick (the command line answers Ctrl-C and ``--help`` before numba loads).
+_EXPORTS = {
+    "CompiledModel": "core.compiled",
+    "Fixed": "core.joints", "Free": "core.joints", "Prismatic": "core.joints",
+    "Revolute": "core.joints",
+    "Model": "core.model",
+    "ModelError": "base.errors", "SimulationError": "base.errors",
+    "USER_FORCE_SIGNATURE": "base.signatures", "USER_MOTION_SIGNATURE": "base.signatures",
+    "Result": "solve.result",
+    "simulate": "solve.simulate",
+    "list_models": "app.registry", "load_model": "app.registry",
+}
+#: The public modules with short import paths (``from mbs.fem import beam_modes``,
+#: ``mbs.prescribed.HarmonicPulse``): ``mbs/fem.py`` and the others stand for them.
+_MODULES = ("fem", "flexible", "ground", "prescribed")
 
-# The public modules keep their short import paths (``from mbs.fem import beam_modes``,
-# ``mbs.prescribed.HarmonicPulse``, ``mbs.ground.add_ground_motion``).
-for _module in (fem, flexible, ground, prescribed):
-    sys.modules[f"{__name__}.{_module.__name__.rsplit('.', 1)[1]}"] = _module
-del _module
+
+def __getattr__(name: str):
+    if name in _MODULES:
+        return importlib.import_module(f"{__name__}.{name}")
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS) | set(_MODULES))
+
 
 __version__ = "0.1.0"
 
@@ -52,8 +67,4 @@ if _shell is not None:
     load_ipython_extension(_shell)
 del _ipython, _shell
 
-__all__ = [
-    "CompiledModel", "Fixed", "Free", "Model", "ModelError", "Prismatic", "Result", "Revolute",
-    "SimulationError", "USER_FORCE_SIGNATURE", "USER_MOTION_SIGNATURE", "fem", "flexible",
-    "ground", "list_models", "load_model", "prescribed", "simulate", "__version__",
-]
+__all__ = sorted([*_EXPORTS, *_MODULES, "__version__"])
