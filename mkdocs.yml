@@ -28,6 +28,7 @@ nav:
       - Prescribed coordinates and ground motion: seismic.md
       - Wind power generator: wind_turbine.md
       - Browser viewer: viewer.md
+      - Reliability: reliability.md
   - API reference:
       - api/index.md
       - Model and joints: api/model.md

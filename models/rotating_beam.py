@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 import mbs
-from mbs.base.parameters import POSITIVE, Rule, at_least, is_flag, is_integer
+from mbs.base.parameters import POSITIVE, Rule, at_least, between, is_flag, is_integer
 from mbs.core.prescribed import Spinup
 from mbs.flex.fem import beam_modes
 from mbs.flex.flexible import flexible_body_from_beam
@@ -50,7 +50,10 @@ RULES = {
     "EA": Rule("axial stiffness", POSITIVE),
     "EI": Rule("bending stiffness", POSITIVE),
     "rhoA": Rule("mass per length", POSITIVE),
-    "n_elements": Rule("count", at_least(1)),
+    # The modal reduction works on dense matrices: its time grows with the cube of the count.
+    "n_elements": Rule("count", between(1, 200),
+                       note="a cap on the time and memory of the modal reduction; raise it in "
+                            "RULES of mbs.models.rotating_beam for a finer mesh"),
     "bending_modes": Rule("count", at_least(1)),
     "axial_modes": Rule("count", at_least(0)),
 }

@@ -35,6 +35,21 @@ def at_least(low: float) -> Bound:
     return Bound(f">= {low:g}", f"≥ {low:g}", lambda v: not v < low)
 
 
+def at_most(high: float) -> Bound:
+    """The bound value ≤ ``high`` (e.g. a cap on a count that keeps a run within memory)."""
+    return Bound(f"<= {high:g}", f"≤ {high:g}", lambda v: not v > high)
+
+
+def between(low: float, high: float, *, above: bool = False) -> Bound:
+    """The bound ``low`` ≤ value ≤ ``high`` (``above``: value > ``low``), e.g. a count from 1 to
+    a cap, or a physical range."""
+    if not low < high:
+        raise ValueError(f"between: low = {low:g} must be smaller than high = {high:g}")
+    first = Bound(f"> {low:g}", f"> {low:g}", lambda v: v > low) if above else at_least(low)
+    return Bound(f"{first.ascii} and <= {high:g}", f"{first.text} and ≤ {high:g}",
+                 lambda v: first.holds(v) and not v > high)
+
+
 class Rule(NamedTuple):
     """What a quantity is and the bound its value meets (None: any finite number).
 

@@ -52,6 +52,11 @@ from .elements import CoordinateForce, CoordinateSpring, SpringDamper
 from .entry import evaluate
 from .prescribed import compile_prescribed
 
+#: The most bodies :func:`compile_model` accepts unless told otherwise (keyword ``max_bodies``):
+#: the mass matrix of a run is dense, nv × nv with up to 6 coordinates per body (0.8 GB for
+#: 10 000 one-coordinate bodies), and its factorisation at each step grows with nv³.
+MAX_BODIES = 10_000
+
 
 class ModelArrays(NamedTuple):
     nb: int
@@ -278,8 +283,11 @@ def _topological_order(bodies: dict) -> list[str]:
     return order
 
 
-def compile_model(model) -> CompiledModel:
+def compile_model(model, *, max_bodies: int | None = None) -> CompiledModel:
     """Resolve and check ``model`` (an :class:`mbs.Model`) and return its compiled form.
+
+    More than ``max_bodies`` bodies (default :data:`MAX_BODIES`) raise ModelError before any
+    array is made.
 
     A moving base recorded on ``model`` (``mbs.excitation.ground.add_ground_motion``) is
     inserted here, between the world and what hangs from it (:func:`mbs.core.base_motion.mounted`);
@@ -288,6 +296,11 @@ def compile_model(model) -> CompiledModel:
     bodies, points = mounted(model)
     if not bodies:
         raise ModelError(f"model '{model.name}' has no bodies")
+    limit = MAX_BODIES if max_bodies is None else int(max_bodies)
+    if len(bodies) > limit:
+        raise ModelError(f"model '{model.name}' has {len(bodies)} bodies, more than the limit of "
+                         f"{limit} (its mass matrix is dense); raise it with "
+                         f"compile_model(model, max_bodies=...) or mbs.core.compiled.MAX_BODIES")
     gravity = np.asarray(model.gravity, dtype=float)
     if gravity.shape != (3,) or not np.all(np.isfinite(gravity)):
         raise ModelError(f"model '{model.name}': gravity must be 3 finite components, "
@@ -570,8 +583,8 @@ def _check_mass_matrix(cm: CompiledModel) -> None:
 
     ws = cm.new_workspace()
     q0 = cm.q0.copy()
-    for k in cm.arrays.quat_q:
-        q0[k:k + 4] /= np.linalg.norm(q0[k:k + 4])
+    for k in cm.arrays.quat_q:  # the first position index of a free joint; its quaternion at +3
+        q0[k + 3:k + 7] /= np.linalg.norm(q0[k + 3:k + 7])
     evaluate(cm, ws, 0.0, q0, cm.v0, terms_only=True)
     fv = cm.arrays.free_v
     if fv.size == 0:

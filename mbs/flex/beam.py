@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..base.errors import ModelError
 from .inputs import (
     PropertyLike,
     _element_property,
@@ -24,6 +25,11 @@ from .inputs import (
 )
 
 __all__ = ["BOUNDARY_CONDITIONS", "MODE_FAMILIES", "BeamFE", "beam_fe"]
+
+#: The most elements :func:`beam_fe` assembles unless told otherwise (keyword ``max_elements``):
+#: the stiffness and mass matrices are dense, 6·(n + 1) square, two 0.29 GB arrays at 1000
+#: elements (the memory grows with the square of the count, the modal solve with its cube).
+MAX_ELEMENTS = 1000
 
 #: Supported boundary conditions. ``clamped-free``: node 0 fixed in all six DOFs.
 #: ``free-free``: nothing fixed; the six rigid-body modes are dropped (the body's reference frame
@@ -219,7 +225,7 @@ def beam_fe(length: float, *, EA: PropertyLike, EIy: PropertyLike, EIz: Property
             kGA_z: PropertyLike | None = None, rotary_inertia: bool = True,
             point_masses: Mapping[int, float] | None = None,
             point_inertias: Mapping[int, ArrayLike] | None = None,
-            boundary: str = "clamped-free") -> BeamFE:
+            boundary: str = "clamped-free", max_elements: int | None = None) -> BeamFE:
     """Assemble the finite-element model of a straight beam along body ``x``.
 
     Every property may be a scalar, an array of one value per element, or a function of ``x``
@@ -244,6 +250,8 @@ def beam_fe(length: float, *, EA: PropertyLike, EIy: PropertyLike, EIz: Property
         point_inertias: {node index: rotary inertia [kg·m²] about the node, body axes: a (3,)
             diagonal or a symmetric positive semi-definite (3, 3)}.
         boundary: one of :data:`BOUNDARY_CONDITIONS`.
+        max_elements: the most elements accepted (default :data:`MAX_ELEMENTS`); more raise
+            :class:`~mbs.base.errors.ModelError` before anything is allocated.
 
     Lumped nodal mass: each element gives half its mass ``ρA l/2`` to each end node and, to each
     end node, the rotary inertia of its half about that node: ``ρJ l/2`` about x and
@@ -252,6 +260,13 @@ def beam_fe(length: float, *, EA: PropertyLike, EIy: PropertyLike, EIz: Property
     """
     length = _positive_scalar("length", length)
     n_elements = _positive_int("n_elements", n_elements)
+    limit = MAX_ELEMENTS if max_elements is None else _positive_int("max_elements", max_elements)
+    if n_elements > limit:
+        gb = 2 * 8 * (6 * (n_elements + 1)) ** 2 / 1e9
+        raise ModelError(
+            f"beam_fe: n_elements = {n_elements} exceeds the limit of {limit} elements (its "
+            f"dense stiffness and mass matrices would take {gb:.3g} GB); raise it with "
+            f"beam_fe(..., max_elements=...) or mbs.flex.beam.MAX_ELEMENTS")
     if not isinstance(boundary, str) or boundary not in BOUNDARY_CONDITIONS:
         raise ValueError(
             f"boundary must be one of {list(BOUNDARY_CONDITIONS)}, got {boundary!r}")

@@ -25,10 +25,18 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mbs.base.errors import ModelError
-from mbs.base.parameters import NON_NEGATIVE, POSITIVE, Rule
+from mbs.base.parameters import NON_NEGATIVE, POSITIVE, Rule, at_most, between
 
 #: Constant driving torque per unit drive level [N·m]: M0 = 300·τ (Eq. 9).
 M0_PER_TAU = 300.0
+
+#: The largest drive level [-] of both models: M0 = 30 kN·m, whose speed without vibrations
+#: (M0 = k_d·Ω + k_c·Ω² with the defaults) is 233 rad/s, 8 times the highest natural frequency
+#: ω2 = 29 rad/s. The models describe run-ups through the column resonances; far larger values
+#: only give absurd speeds (and, in the engine model, a step count that grows with the speed).
+MAX_TAU = 100.0
+_TAU_NOTE = ("the cap MAX_TAU of mbs.models.rotor_column.parameters, an ideal speed of "
+             "233 rad/s; raise it there for a stronger drive")
 
 PARAMETERS = {
     "m1": (12000.0, "kg", "stator mass: reduced column mass m_r plus gondola m*"),
@@ -82,7 +90,8 @@ RULES: dict[str, Rule] = {
     "b3": Rule("damping coefficient", NON_NEGATIVE, POSITIVE),
     "J_C": Rule("inertia", POSITIVE, POSITIVE),
     "e": Rule("eccentricity", NON_NEGATIVE, NON_NEGATIVE),
-    "tau": Rule("motor-size factor", None, POSITIVE),
+    "tau": Rule("motor-size factor", at_most(MAX_TAU), between(0.0, MAX_TAU, above=True),
+                note=_TAU_NOTE),
     "k_d": Rule("torque coefficient", None, NON_NEGATIVE),
     "k_c": Rule("torque coefficient", None, NON_NEGATIVE),
     "omega0": Rule("initial speed", None, None),
@@ -114,7 +123,9 @@ def check_model_params(params: Mapping[str, Any]) -> dict[str, float]:
             raise ModelError(f"rotor_column: parameter {k} must be finite, got {value}")
         bound = RULES[k].model
         if bound is not None and not bound.holds(value):
-            raise ModelError(f"rotor_column: parameter {k} must be {bound.text}, got {value}")
+            note = f" ({RULES[k].note})" if RULES[k].note else ""
+            raise ModelError(f"rotor_column: parameter {k} must be {bound.text}{note}, "
+                             f"got {value}")
     return p
 
 
@@ -177,7 +188,9 @@ def _check_number(name: str, value: Any) -> float:
     rule = RULES[name]
     bound = rule.analysis or rule.model
     if bound is not None and not bound.holds(value):
-        raise ValueError(f"parameter '{name}' ({rule.what}) must be {bound.ascii}; got {value}")
+        note = f" ({rule.note})" if rule.note else ""
+        raise ValueError(f"parameter '{name}' ({rule.what}) must be {bound.ascii}{note}; "
+                         f"got {value}")
     return value
 
 

@@ -14,6 +14,7 @@ from mbs.base.parameters import (
     POSITIVE,
     Rule,
     at_least,
+    between,
     has_unit,
     is_flag,
     is_integer,
@@ -22,6 +23,20 @@ from mbs.excitation.accelerogram import UNIT_FACTORS, Accelerogram
 
 #: The paper's gravity constant G [m/s²] of the earthquake law 0.2·G·π·cos(π t).
 G_PAPER = 9.81
+
+#: The most beam elements of the tower and of a blade: the modal reduction works on dense
+#: matrices, its time grows with the cube of the count (about 1 s and 0.3 GB at 200 elements,
+#: 16 s and 0.6 GB at 400); the default 40 (tower) and 10 (blade) are converged.
+MAX_ELEMENTS = 200
+#: The most blades: a wind turbine has 1 to 3, a multi-blade windmill about 12; each flexible
+#: blade is a body with modes of its own (and with the default blade data 5 blades already
+#: outweigh the rotor's polar inertia J_C).
+MAX_BLADES = 12
+#: The largest drive level [-]: M0 = 30 kN·m, a speed without vibrations of 233 rad/s
+#: (M0 = k_d·Ω + k_c·Ω² with the defaults), far above the rotor and tower resonances.
+MAX_TAU = 100.0
+_ELEMENTS_NOTE = ("the cap MAX_ELEMENTS of mbs.models.wind_turbine.parameters bounds the time "
+                  "and memory of the modal reduction; raise it there for a finer mesh")
 
 PARAMETERS = {
     # tower (the paper's column)
@@ -53,7 +68,7 @@ PARAMETERS = {
     "omega0": (0.0, "rad/s", "initial rotor speed"),
     "lock_rotor": (0, "1/0", "hold the rotor angle at 0 (prescribed; the drive is reacted)"),
     # blades
-    "blades": (3, "-", "number of blades; 0: the rotor is a rigid disc"),
+    "blades": (3, "-", "number of blades ≤ 12; 0: the rotor is a rigid disc"),
     "rigid_blades": (0, "1/0", "rigid blades of the same mass and inertia"),
     "hub_radius": (0.25, "m", "radius of the blade roots"),
     "blade_length": (2.0, "m", "blade length"),
@@ -108,7 +123,7 @@ RULES: dict[str, Rule] = {
     "D1": Rule("diameter", NON_NEGATIVE),
     "rho": Rule("density", POSITIVE),
     "E": Rule("Young's modulus", POSITIVE),
-    "tower_elements": Rule("count", at_least(1)),
+    "tower_elements": Rule("count", between(1, MAX_ELEMENTS), note=_ELEMENTS_NOTE),
     "tower_modes": Rule("count", at_least(1)),
     "tower_fore_aft": Rule("flag", None),
     "zeta_tower": Rule("damping ratio", NON_NEGATIVE),
@@ -122,7 +137,9 @@ RULES: dict[str, Rule] = {
     "c2": Rule("stiffness", NON_NEGATIVE),
     "b2": Rule("damping coefficient", NON_NEGATIVE),
     "overhang": Rule("length", None),
-    "tau": Rule("drive level", NON_NEGATIVE),
+    "tau": Rule("drive level", between(0.0, MAX_TAU),
+                note="the cap MAX_TAU of mbs.models.wind_turbine.parameters, an ideal speed of "
+                     "233 rad/s; raise it there for a stronger drive"),
     "k_d": Rule("torque coefficient", NON_NEGATIVE),
     "k_c": Rule("torque coefficient", NON_NEGATIVE),
     "omega0": Rule("initial speed", None),
@@ -137,7 +154,7 @@ RULES: dict[str, Rule] = {
     "blade_EA": Rule("axial stiffness", POSITIVE),
     "blade_GJ": Rule("torsional stiffness", POSITIVE),
     "blade_rhoJ": Rule("rotary inertia per length", POSITIVE),
-    "blade_elements": Rule("count", at_least(1)),
+    "blade_elements": Rule("count", between(1, MAX_ELEMENTS), note=_ELEMENTS_NOTE),
     "blade_flap_modes": Rule("count", at_least(0)),
     "blade_edge_modes": Rule("count", at_least(0)),
     "zeta_blade": Rule("damping ratio", NON_NEGATIVE),
@@ -219,6 +236,10 @@ def check_params(params: dict) -> dict:
             p[k] = str(p[k])
             continue
         p[k] = _checked_number(k, p[k], default, unit)
+    if p["blades"] > MAX_BLADES:
+        raise error(f"parameter blades must be at most MAX_BLADES = {MAX_BLADES} (a wind turbine "
+                    f"has 1 to 3 blades, a multi-blade windmill about 12), got {p['blades']}; "
+                    "raise MAX_BLADES of mbs.models.wind_turbine.parameters for more")
     if not p["D1"] < p["D0"]:
         raise error(f"parameter D1 (inner diameter) must be smaller than D0 = {p['D0']} m, "
                     f"got {p['D1']}")
