@@ -38,6 +38,8 @@ BAD = [
      ["unknown parameter 'L'", "fixed paper data", "not a parameter"]),
     (["analytic", "rotor_column", "--set", "tau=-1"], ["tau", "> 0"]),
     (["analytic", "rotor_column", "--set", "c1=nan"], ["c1", "finite", "> 0 N/m"]),
+    (["analytic", "rotor_column", "--set", "k_d=0", "--set", "k_c=0"],
+     ["analytical model", "rotor_column"]),
     (["view", "{summary}"], ["summary.json", "run directory", "result.npz"]),
     (["run", "no_such_model"], ["no_such_model", "Valid models: "]),
     (["run", "rotor_column", "--scenario", "walk"], ["walk", "Valid scenarios: runup"]),

@@ -8,6 +8,7 @@ import pytest
 
 import mbs
 from mbs.base.errors import ModelError
+from mbs.core.entry import evaluate
 
 
 def one_body(**kw):
@@ -161,6 +162,19 @@ def test_axis_must_be_three_finite_numbers(axis):
     with pytest.raises(ModelError, match=r"prismatic joint of body 'arm': axis must be 3 finite "
                                          r"numbers, not all zero"):
         one_body(joint=mbs.Prismatic(axis=axis))
+
+
+def test_a_free_body_turned_half_round_compiles():
+    """The compile-time mass-matrix check normalizes the free joint's quaternion, which starts
+    at the joint's fourth position (it used to normalize x, y, z, w: a body at the origin with
+    quaternion (0, 1, 0, 0) then failed with numpy's LinAlgError)."""
+    m = one_body(joint=mbs.Free(quaternion=(0.0, 2.0, 0.0, 0.0)))
+    cm = m.compile()
+    ws = cm.new_workspace()
+    q = cm.q0.copy()
+    q[3:7] /= np.linalg.norm(q[3:7])
+    evaluate(cm, ws, 0.0, q, cm.v0, terms_only=True)
+    assert np.allclose(np.diag(ws.M)[:3], 1.0) and np.allclose(ws.M[3:, 3:], np.eye(3))
 
 
 def test_free_joint_vectors_must_be_finite_numbers():

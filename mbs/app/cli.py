@@ -296,7 +296,10 @@ def cmd_analytic(args) -> int:
     if not hasattr(module, "analytic"):
         raise UsageError(f"model {args.model!r} has no analytical model")
     params = resolve_parameters(module, _parse_sets(module, args.set, analytic=True))
-    res = module.analytic(params)
+    try:
+        res = module.analytic(params)
+    except ValueError as exc:  # the analytical model's own rules (e.g. a drive with no slope)
+        raise UsageError(f"the analytical model of {model_label(module)!r}: {exc}") from None
     if args.json:
         print(json.dumps(res, indent=2))
     elif hasattr(module, "format_analytic"):
