@@ -4,6 +4,7 @@ beams of too many elements and models of too many bodies with a ModelError namin
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import sys
 
@@ -105,3 +106,35 @@ def test_compile_refuses_more_bodies_than_its_limit(monkeypatch):
         m.compile()
     monkeypatch.setattr(compiled, "MAX_BODIES", 6)
     assert np.all(m.compile().arrays.parent[1:] == np.arange(5))
+
+
+@pytest.mark.parametrize("grid", [["tau=1:2:1000000000"],
+                                  ["tau=1:2:100000", "e=0.001:0.01:100000"]])
+def test_a_grid_beyond_the_case_limit_is_refused_at_once(grid, tmp_path):
+    """A billion-point range used to raise MemoryError, a 1e5 × 1e5 grid to hang."""
+    argv = ["sweep", "rotor_column", "--out", str(tmp_path / "sweep")]
+    for g in grid:
+        argv += ["--grid", g]
+    p = subprocess.run([sys.executable, "-m", "mbs", *argv], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 2, p.stderr
+    assert "Traceback" not in p.stderr and "MAX_CASES" in p.stderr
+    assert not (tmp_path / "sweep").exists()
+
+
+def test_the_python_sweep_refuses_a_grid_beyond_the_case_limit():
+    from mbs.app.sweep import MAX_CASES, cases
+
+    with pytest.raises(ValueError, match="MAX_CASES"):
+        cases("rotor_column", {"tau": np.linspace(1.7, 2, 2000), "e": np.linspace(0, 0.02, 1000)})
+    assert MAX_CASES == 1_000_000
+
+
+def test_view_refuses_a_playback_speed_of_zero(tmp_path):
+    """--speed 0 used to play at speed 1 (0 read as 'not given')."""
+    from mbs.app.usage import UsageError
+    from mbs.app.view import view_command
+
+    with pytest.raises(UsageError, match="--speed must be > 0"):
+        view_command(argparse.Namespace(path=str(tmp_path), html=None, scale=None, speed=0.0,
+                                        model=None))

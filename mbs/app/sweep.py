@@ -93,12 +93,18 @@ def _parse_scalar(text: str):
     return value.strip() if isinstance(value, str) else value
 
 
+#: The most cases a sweep takes (the product of the grid's sizes), checked before any case is
+#: made; a larger study is several sweeps, or this constant raised.
+MAX_CASES = 1_000_000
+
+
 def parse_grid(items: Sequence[str]) -> dict[str, np.ndarray]:
     """Parse grid items ``KEY=START:STOP:N`` (N values by ``numpy.linspace``, ends included) or
     ``KEY=v1,v2,...`` (a list; numbers, true/false, or text) into name → 1-D array of values.
 
     Keys keep the order of ``items``. Raises ``ValueError`` naming the item that does not parse,
-    repeats a key, or gives a value twice (two cases would be the same case).
+    repeats a key, gives a value twice (two cases would be the same case), or makes the grid
+    larger than :data:`MAX_CASES` cases.
     """
     grid: dict[str, np.ndarray] = {}
     for item in items:
@@ -127,6 +133,9 @@ def parse_grid(items: Sequence[str]) -> dict[str, np.ndarray]:
                 raise ValueError(f"grid item {item!r}: START and STOP must be finite")
             if n < 1:
                 raise ValueError(f"grid item {item!r}: N must be ≥ 1, got {n}")
+            if n > MAX_CASES:
+                raise ValueError(f"grid item {item!r}: N = {n} is more than the {MAX_CASES} cases "
+                                 "a sweep takes (mbs.app.sweep.MAX_CASES)")
             values = np.linspace(start, stop, n)
         else:
             texts = [s.strip() for s in text.split(",")]
@@ -142,6 +151,10 @@ def parse_grid(items: Sequence[str]) -> dict[str, np.ndarray]:
         if len(set(values.tolist())) != values.size:
             raise ValueError(f"grid item {item!r}: a value appears more than once")
         grid[key] = values
+        size = math.prod(v.size for v in grid.values())
+        if size > MAX_CASES:
+            raise ValueError(f"the grid up to {key!r} has {size} cases, more than the {MAX_CASES} "
+                             "a sweep takes (mbs.app.sweep.MAX_CASES); split the study")
     return grid
 
 
@@ -191,7 +204,8 @@ def cases(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     a model file must be at that path on every worker), ``scenario`` (default: the model's
     first), ``t_end`` [s] (default: the scenario's) and ``params`` (the grid values of this
     case). Raises ``KeyError`` for an unknown scenario and ``ValueError`` for an unknown
-    parameter, an empty or non 1-D list of values, or two cases that would be the same.
+    parameter, an empty or non 1-D list of values, two cases that would be the same, or more
+    than :data:`MAX_CASES` cases.
     """
     module = _module(model)
     scenario = scenario_name(module, scenario)
@@ -207,6 +221,10 @@ def cases(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
             raise ValueError(f"grid values of {key!r} must be a non-empty 1-D list, "
                              f"got shape {values.shape}")
         columns.append([_canonical(v) for v in values.tolist()])
+    size = math.prod(len(c) for c in columns)
+    if size > MAX_CASES:
+        raise ValueError(f"the grid has {size} cases, more than the {MAX_CASES} a sweep takes "
+                         "(mbs.app.sweep.MAX_CASES); split the study")
     out = []
     seen = set()
     for index, combo in enumerate(itertools.product(*columns)):

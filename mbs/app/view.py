@@ -118,7 +118,8 @@ def view_command(args) -> int:
     until Ctrl-C (exit 0). Of a result that turns non-finite, the finite leading part plays,
     and the title says so. Usage errors raise :class:`mbs.app.usage.UsageError`.
     """
-    speed = float(getattr(args, "speed", 1.0) or 1.0)
+    speed = getattr(args, "speed", None)
+    speed = 1.0 if speed is None else float(speed)  # 0 is refused below, not read as "unset"
     if not np.isfinite(speed) or speed <= 0.0:
         raise UsageError(f"--speed must be > 0, got {speed}")
     scale = getattr(args, "scale", None)
