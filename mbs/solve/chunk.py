@@ -3,7 +3,10 @@
 An integrator runs as a numba loop over one chunk of output samples (:mod:`mbs.solve.explicit`,
 :mod:`mbs.solve.genalpha`); :func:`mbs.simulate` calls it chunk by chunk and reads the chunk's
 outcome and the run's counters from the float array ``info`` (``INFO_SIZE`` slots, named
-below). Each slot holds one quantity.
+below). Each slot holds one quantity. A call takes at most ``info[I_BUDGET]`` steps, so that it
+returns within a bounded wall time (Ctrl-C acts between calls); the driver calls again, with
+the state carried in y, ``info`` and the integrator's own carried arrays, until the chunk's
+samples are written: the steps are the same as those of one uninterrupted call.
 
 The helpers that take the model and the workspace are ``hot`` kernels (:mod:`mbs.base.jit`):
 called from an integrator's loop they cost no reference counting of those ~130 arrays, which
@@ -27,7 +30,11 @@ I_BAD = 5  # index in y of the first non-finite entry, after a NON_FINITE stop
 I_T = 6  # time reached by the last chunk [s]
 I_H = 7  # adaptive methods: the next step size, carried from chunk to chunk [s]
 I_JAC = 8  # generalized-α: 1 while the inverted iteration matrix carried in ``jac`` is valid
-INFO_SIZE = 9
+I_BUDGET = 9  # the most steps (rejected ones included) one call may take; a call stopped there
+#               leaves the status OK and its chunk unfinished, and the next call resumes it
+I_DONE = 10  # fixed-step methods: the steps of the current chunk taken by the calls so far
+I_FSAL = 11  # adaptive methods: 1 while K[0] of the carried stages is f(t, y) at info[I_T]
+INFO_SIZE = 12
 
 
 @hot()
@@ -79,8 +86,8 @@ def after_step(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac, info):
 
 @hot()
 def end_chunk(info, status, nout, steps, nfev, t):
-    """The chunk's outcome into ``info``: its status, samples written and time reached [s];
-    its steps and evaluations added to the run's counts."""
+    """The call's outcome into ``info``: its status, the samples written into its output
+    arrays and the time reached [s]; its steps and evaluations added to the run's counts."""
     info[I_STATUS] = status
     info[I_NOUT] = nout
     info[I_STEPS] += steps

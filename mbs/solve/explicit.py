@@ -5,9 +5,9 @@ its 4th-order dense output) and ``_dop853_chunk`` (Dormand–Prince 8(5,3) with 
 dense output; Hairer, Nørsett & Wanner, *Solving ODE I*, II.4–II.6 and II.10) advance the state
 y = (q, v) and write, at each output time, the state, the accelerations and the reactions of the
 prescribed coordinates. The two adaptive pairs share their stage evaluation and step control.
-The Python driver (:func:`mbs.simulate`) calls them chunk by chunk, so that progress and Ctrl-C
-act between chunks and what was computed before a failure is kept; the ``info`` slots and the
-after-step block are those of :mod:`mbs.solve.chunk`.
+The Python driver (:func:`mbs.simulate`) calls them chunk by chunk, each call bounded in steps,
+so that progress and Ctrl-C act between calls and what was computed before a failure is kept;
+the ``info`` slots and the after-step block are those of :mod:`mbs.solve.chunk`.
 
 The kernels are compiled once for explicit signatures in which the user force and the user
 motion law are *function pointers* (``numba.types.FunctionType``), so one cached compilation
@@ -27,6 +27,9 @@ from ..core.entry import F1, F2, Kernel
 from ..core.kernels import state_derivative
 from .chunk import (
     I_BAD,
+    I_BUDGET,
+    I_DONE,
+    I_FSAL,
     I_H,
     I_NREJ,
     after_step,
@@ -38,19 +41,21 @@ from .chunk import (
 
 def _rk4_chunk(m, ws, uf, um, y, t0, h, nsteps, out_every, out_y, out_qdd, out_reac, info):
     """Fixed-step RK4: ``nsteps`` steps of ``h`` [s] from ``t0`` [s]; an output every
-    ``out_every`` steps.
+    ``out_every`` steps. The call resumes after the ``info[I_DONE]`` steps already taken and
+    takes at most ``info[I_BUDGET]`` of them (:mod:`mbs.solve.chunk`).
 
     The four stages run in one loop so that the (inlined) right-hand side appears once.
     """
     ny = y.size
     K = np.empty((4, ny))
     yt = np.empty(ny)
-    t = t0
-    nout = 0
+    start = int(info[I_DONE])
+    t = t0 + start * h if start > 0 else t0
+    nout = start // out_every
     nfev = 0
     status = OK
-    done = 0
-    for step in range(nsteps):
+    done = start
+    for step in range(start, min(nsteps, start + int(info[I_BUDGET]))):
         worst = OK
         for s in range(4):
             if s == 0:
@@ -77,7 +82,8 @@ def _rk4_chunk(m, ws, uf, um, y, t0, h, nsteps, out_every, out_y, out_qdd, out_r
         if sample >= 0:
             nfev += 1
             nout += 1
-    end_chunk(info, status, nout, done, nfev, t)
+    end_chunk(info, status, nout, done - start, nfev, t)
+    info[I_DONE] = done
 
 
 RK4_C = np.array([0.0, 0.5, 0.5, 1.0])
@@ -220,8 +226,8 @@ def _output_due(t_out, nout, t_new):
     return nout < t_out.size and t_out[nout] <= t_new * (1.0 + 1e-15) + 1e-300
 
 
-def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_y, out_qdd,
-                  out_reac, info):
+def _dopri5_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, out_y,
+                  out_qdd, out_reac, info):
     """Adaptive Dormand–Prince 5(4) from ``t0`` [s] through the output times ``t_out`` (> t0)
     with the 4th-order dense output of DOPRI5's contd5.
 
@@ -229,10 +235,12 @@ def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
     e = Σ_j (b_j − b̂_j)·K_j the 4th-order error estimate; step control by
     :func:`_step_control` with exponent −1/5. ``info[I_H]`` carries the step size in and out.
     The last stage, f(t + h, y_new), is reused as the next step's first (first same as last).
+    ``K`` (7, ny) holds the stages; its K[0] = f(t0, y) is reused while ``info[I_FSAL]`` is 1
+    (a call resuming the chunk of the previous one). A call takes at most ``info[I_BUDGET]``
+    steps (:mod:`mbs.solve.chunk`); it then returns at the time ``info[I_T]`` it reached.
     """
     ny = y.size
     last = 6  # the FSAL stage
-    K = np.empty((7, ny))
     yt = np.empty(ny)
     yo = np.empty(ny)
     weight, nfree = _free_weights(m, ny)
@@ -244,8 +252,9 @@ def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
     nrej = 0
     status = OK
     t_end = t_out[t_out.size - 1]
-    have_k0 = False
-    while nout < t_out.size:
+    have_k0 = info[I_FSAL] > 0
+    budget = int(info[I_BUDGET])
+    while nout < t_out.size and steps < budget:
         h, status = _bounded_step(h, hmax, t, t_end, steps, max_steps)
         if status != OK:
             break
@@ -299,10 +308,11 @@ def _dopri5_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
     end_chunk(info, status, nout, steps, nfev, t)
     info[I_NREJ] += nrej
     info[I_H] = h
+    info[I_FSAL] = 1.0 if have_k0 else 0.0
 
 
-def _dop853_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_y, out_qdd,
-                  out_reac, info):
+def _dop853_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, out_y,
+                  out_qdd, out_reac, info):
     """Adaptive Dormand–Prince 8(5,3) from ``t0`` [s] through the output times ``t_out``
     (> t0) with the 7th-order dense output of Hairer's DOP853.
 
@@ -311,12 +321,14 @@ def _dop853_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
     |y_new,i|)))²; step control by :func:`_step_control` with exponent −1/8. ``info[I_H]``
     carries the step size in and out. The last stage, f(t + h, y_new), is reused as the next
     step's first (first same as last); the three extra stages of the dense output are
-    evaluated only for steps with output times.
+    evaluated only for steps with output times. ``K`` (16, ny) holds the stages; its
+    K[0] = f(t0, y) is reused while ``info[I_FSAL]`` is 1 (a call resuming the chunk of the
+    previous one). A call takes at most ``info[I_BUDGET]`` steps (:mod:`mbs.solve.chunk`); it
+    then returns at the time ``info[I_T]`` it reached.
     """
     ny = y.size
     n_stages = 13
     last = n_stages - 1  # the FSAL stage
-    K = np.empty((16, ny))
     F = np.empty((7, ny))  # dense-output coefficients of the current step
     yt = np.empty(ny)
     yo = np.empty(ny)
@@ -329,8 +341,9 @@ def _dop853_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
     nrej = 0
     status = OK
     t_end = t_out[t_out.size - 1]
-    have_k0 = False
-    while nout < t_out.size:
+    have_k0 = info[I_FSAL] > 0
+    budget = int(info[I_BUDGET])
+    while nout < t_out.size and steps < budget:
         h, status = _bounded_step(h, hmax, t, t_end, steps, max_steps)
         if status != OK:
             break
@@ -399,6 +412,7 @@ def _dop853_chunk(m, ws, uf, um, y, t0, t_out, rtol, atol, hmax, max_steps, out_
     end_chunk(info, status, nout, steps, nfev, t)
     info[I_NREJ] += nrej
     info[I_H] = h
+    info[I_FSAL] = 1.0 if have_k0 else 0.0
 
 
 def _start(m, ws, uf, um, t, y, out_y, out_qdd, out_reac):
@@ -409,7 +423,7 @@ def _start(m, ws, uf, um, t, y, out_y, out_qdd, out_reac):
 
 def _embedded_signature(M, W):
     """The numba signature of the adaptive chunks for model-array type M and workspace type W."""
-    return types.void(M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, types.float64, F1,
+    return types.void(M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, F2, types.float64, F1,
                       types.float64, types.float64, types.float64, types.int64, F2, F2, F2, F1)
 
 

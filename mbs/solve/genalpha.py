@@ -27,7 +27,7 @@ from ..base.codes import NEWTON_FAILED, NON_FINITE, OK, SINGULAR_MASS
 from ..base.signatures import USER_FORCE_TYPE, USER_MOTION_TYPE
 from ..core.entry import F1, F2, Kernel
 from ..core.kernels import project_state, state_derivative
-from .chunk import I_BAD, I_JAC, end_chunk, first_non_finite, record
+from .chunk import I_BAD, I_BUDGET, I_DONE, I_JAC, end_chunk, first_non_finite, record
 
 
 @njit(cache=True)
@@ -61,7 +61,9 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
 
     ``qdd`` (nv,) and ``acc`` (nv,) carry q̈_n and a_n between chunks; ``jac`` (nF, nF) carries
     the inverted iteration matrix, valid while ``info[I_JAC]`` is 1 (0 forces a new one). Only
-    scalar coordinates (no quaternions) are supported; the caller checks.
+    scalar coordinates (no quaternions) are supported; the caller checks. The call resumes
+    after the ``info[I_DONE]`` steps already taken and takes at most ``info[I_BUDGET]`` of them
+    (:mod:`mbs.solve.chunk`).
     """
     nq = m.nq
     nv = m.nv
@@ -81,13 +83,14 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
     qmap = np.empty(nv, dtype=np.int64)  # velocity index → position index (scalar coords)
     for k in range(m.scal_v.size):
         qmap[m.scal_v[k]] = m.scal_q[k]
-    t = t0
-    nout = 0
+    start = int(info[I_DONE])
+    t = t0 + start * h if start > 0 else t0
+    nout = start // out_every
     nfev = 0
     status = OK
-    done = 0
+    done = start
     have_jac = info[I_JAC] > 0
-    for step in range(nsteps):
+    for step in range(start, min(nsteps, start + int(info[I_BUDGET]))):
         tn = t + h
         for i in range(nF):
             x[i] = qdd[fv[i]]  # predictor: q̈_{n+1} ≈ q̈_n
@@ -177,7 +180,8 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
             record(m, ws, uf, um, t, y, nout, out_y, out_qdd, out_reac)
             nfev += 1
             nout += 1
-    end_chunk(info, status, nout, done, nfev, t)
+    end_chunk(info, status, nout, done - start, nfev, t)
+    info[I_DONE] = done
     info[I_JAC] = 1.0 if have_jac else 0.0
 
 

@@ -22,6 +22,9 @@ from ..core.compiled import CompiledModel
 from ..core.entry import EVALUATE, RHS, entry_point, user_functions
 from .chunk import (
     I_BAD,
+    I_BUDGET,
+    I_DONE,
+    I_FSAL,
     I_H,
     I_JAC,
     I_NFEV,
@@ -69,6 +72,36 @@ class _Progress:
         if self.shown:
             sys.stderr.write("\n")
             sys.stderr.flush()
+
+
+class _CallBudget:
+    """The step budget ``info[I_BUDGET]`` of the integrator calls, adapted to the measured cost
+    of the steps so that one call lasts about ``target`` seconds: long enough that the call
+    overhead does not show, short enough that Ctrl-C (handled between calls) answers at once.
+    The first call may take ``first`` steps; each later budget is the step rate of the previous
+    call times ``target``, at most ``growth`` times the previous budget."""
+
+    def __init__(self, info: np.ndarray, target: float = 0.15, first: int = 2000,
+                 growth: float = 8.0):
+        self.info = info
+        self.target = target
+        self.growth = growth
+        self.info[I_BUDGET] = first
+        self._steps0 = 0.0
+        self._wall0 = 0.0
+
+    def start(self) -> None:
+        """Note the step count and the time before a call."""
+        self._steps0 = self.info[I_STEPS]
+        self._wall0 = time.perf_counter()
+
+    def update(self) -> None:
+        """Set the budget of the next call from the steps and the wall time of the last."""
+        steps = self.info[I_STEPS] - self._steps0
+        wall = time.perf_counter() - self._wall0
+        if steps > 0 and wall > 0:
+            self.info[I_BUDGET] = float(max(1, min(int(steps / wall * self.target),
+                                                   int(self.growth * self.info[I_BUDGET]))))
 
 
 def _as_compiled(model) -> CompiledModel:
@@ -175,7 +208,10 @@ def simulate(
     iterations per step) for stiff models.
     Output every ``dt_out`` [s] (default (t_end − t0)/1000). The result's ``status`` is 0 when
     the end was reached, 1 when interrupted (Ctrl-C), −1 on failure (non-finite state, singular
-    mass matrix, too many steps); all samples computed before a stop are kept.
+    mass matrix, too many steps); all samples computed before a stop are kept. The numba
+    methods run in ``chunks`` chunks of output samples, each in calls of a step budget set so
+    that a call lasts ~0.15 s: Ctrl-C, acting between calls, answers within about that time;
+    the budget changes no step and no result.
 
     Limits, checked before anything is allocated or integrated: at most ``max_samples`` output
     samples ((t_end − t0)/dt_out + 1); at most ``max_steps`` steps — the adaptive numba
@@ -259,24 +295,42 @@ def simulate(
             info[I_H] = min(1e-3 * span, max_step, span / n_out)
             chunk_kernel = entry_point(cm, DOP853 if method == "dop853" else DOPRI5)
         bounds = np.unique(np.linspace(1, nt, min(chunks, nt - 1) + 1).astype(int))
+        if method in ("dopri5", "dop853"):
+            stages = np.empty((16 if method == "dop853" else 7, ny))
+        budget = _CallBudget(info)
         try:
             for c0, c1 in zip(bounds[:-1], bounds[1:], strict=False):
-                t_start = t_grid[c0 - 1]
-                if method == "rk4":
-                    nsteps = (c1 - c0) * per_out
-                    chunk_kernel(a, ws, uf, um, y, t_start, h_step, nsteps, per_out,
-                                 out_y[c0:c1], out_qdd[c0:c1], out_reac[c0:c1], info)
-                elif method == "genalpha":
-                    nsteps = (c1 - c0) * per_out
-                    chunk_kernel(a, ws, uf, um, y, ga_qdd, ga_acc, t_start, h_step, nsteps,
-                                 per_out, float(rho_inf), float(newton_tol), int(max_newton),
-                                 out_y[c0:c1], out_qdd[c0:c1], out_reac[c0:c1], info, ga_jac)
-                else:
-                    chunk_kernel(a, ws, uf, um, y, t_start, t_grid[c0:c1], rtol, atol,
-                                 float(max_step), int(max_steps - info[I_STEPS]),
-                                 out_y[c0:c1], out_qdd[c0:c1], out_reac[c0:c1], info)
-                filled = c0 + int(info[I_NOUT])
-                prog.update(t_grid[filled - 1])
+                t_call = t_grid[c0 - 1]  # the adaptive methods: the time a call starts from
+                info[I_DONE] = 0.0  # fixed-step methods: the steps of this chunk taken
+                info[I_FSAL] = 0.0  # adaptive methods: f(t, y) evaluated anew on a new chunk
+                while True:  # calls of at most info[I_BUDGET] steps until the chunk is done
+                    budget.start()
+                    if method == "rk4":
+                        nsteps = (c1 - c0) * per_out
+                        chunk_kernel(a, ws, uf, um, y, t_grid[c0 - 1], h_step, nsteps, per_out,
+                                     out_y[c0:c1], out_qdd[c0:c1], out_reac[c0:c1], info)
+                        filled = c0 + int(info[I_NOUT])
+                        done = info[I_DONE] >= nsteps
+                    elif method == "genalpha":
+                        nsteps = (c1 - c0) * per_out
+                        chunk_kernel(a, ws, uf, um, y, ga_qdd, ga_acc, t_grid[c0 - 1], h_step,
+                                     nsteps, per_out, float(rho_inf), float(newton_tol),
+                                     int(max_newton), out_y[c0:c1], out_qdd[c0:c1],
+                                     out_reac[c0:c1], info, ga_jac)
+                        filled = c0 + int(info[I_NOUT])
+                        done = info[I_DONE] >= nsteps
+                    else:
+                        k = filled  # the first sample this call writes
+                        chunk_kernel(a, ws, uf, um, y, stages, t_call, t_grid[k:c1], rtol, atol,
+                                     float(max_step), int(max_steps - info[I_STEPS]),
+                                     out_y[k:c1], out_qdd[k:c1], out_reac[k:c1], info)
+                        filled = k + int(info[I_NOUT])
+                        t_call = float(info[I_T])
+                        done = filled == c1
+                    budget.update()
+                    prog.update(t_grid[filled - 1])
+                    if done or int(info[I_STATUS]) != OK:
+                        break
                 if int(info[I_STATUS]) != OK:
                     status = -1
                     message = _failure_message(cm, int(info[I_STATUS]), float(info[I_T]),
