@@ -3,6 +3,7 @@ accelerogram record."""
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -259,6 +260,16 @@ def check_params(params: dict) -> dict:
     return p
 
 
+@functools.lru_cache(maxsize=4)
+def _read_record(path: str, mtime_ns: int, size: int, units: str) -> Accelerogram:
+    """The record at ``path`` as read once per version of the file (its modification time and
+    size are part of the key): ``build`` checks the record and ``prepare`` uses it, from one
+    read. Accelerograms are immutable (scaling and shifting make new ones)."""
+    if path.lower().endswith(".at2"):
+        return Accelerogram.from_at2(path)
+    return Accelerogram.from_text(path, units=units)
+
+
 def load_record(params: dict):
     """The accelerogram of parameter ``record`` (``mbs.excitation.accelerogram.Accelerogram``),
     scaled by ``record_scale`` and starting at ``quake_start``: a PEER ``.AT2`` file (units from
@@ -274,10 +285,8 @@ def load_record(params: dict):
         raise error(f"parameter record_units must be one of {list(UNIT_FACTORS)}, got "
                     f"{units!r}")
     try:
-        if path.suffix.lower() == ".at2":
-            rec = Accelerogram.from_at2(path)
-        else:
-            rec = Accelerogram.from_text(path, units=units.lower())
+        rec = _read_record(str(path.resolve()), path.stat().st_mtime_ns, path.stat().st_size,
+                           units.lower())
     except (ValueError, OSError, UnicodeError) as exc:
         raise error(f"parameter record: {path} does not parse as an accelerogram: "
                     f"{exc}") from None
