@@ -58,6 +58,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 
+from ..base.checks import state_vector
 from ..base.codes import OK
 from ..base.errors import ModelError
 from ..core.compiled import CompiledModel
@@ -239,19 +240,6 @@ def _accelerations(cm: CompiledModel, ws, t: float, q: NDArray, v: NDArray,
     return qdd, reaction
 
 
-def _state_array(value: ArrayLike, n: int, what: str, names: Sequence[str]) -> NDArray:
-    try:
-        x = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ModelError(f"linearize: {what} must be numeric, got {value!r:.60}") from None
-    if x.shape != (n,):
-        raise ModelError(f"linearize: {what} must have shape ({n},) — coordinates {list(names)};"
-                         f" got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        raise ModelError(f"linearize: {what} must be finite")
-    return x
-
-
 def linearize(cm: CompiledModel, q: ArrayLike | None = None, v: ArrayLike | None = None,
               t: float = 0.0, eps: float = 1e-6, *,
               prescribed: Mapping[str, Sequence[float]] | None = None) -> LinearModel:
@@ -286,8 +274,8 @@ def linearize(cm: CompiledModel, q: ArrayLike | None = None, v: ArrayLike | None
         raise ModelError(f"linearize: free coordinates {quaternion_free} belong to a free joint "
                          "(unit quaternion); linearize supports scalar coordinates only — "
                          "describe that body with prismatic and revolute joints")
-    q = cm.q0.copy() if q is None else _state_array(q, a.nq, "q", cm.q_names)
-    v = cm.v0.copy() if v is None else _state_array(v, a.nv, "v", cm.v_names)
+    q = cm.q0.copy() if q is None else state_vector(q, cm.q_names, "linearize: q")
+    v = cm.v0.copy() if v is None else state_vector(v, cm.v_names, "linearize: v")
     t = float(t)
     ws = cm.new_workspace()
     status = evaluate(cm, ws, t, q, v)

@@ -81,3 +81,22 @@ def positive_int(value: object, what: str, *, minimum: int = 1,
     if value < minimum:
         raise error(f"{what} must be >= {minimum}, got {value}")
     return int(value)
+
+
+def state_vector(value: object, names: list[str], what: str,
+                 kind: str = "coordinates") -> np.ndarray:
+    """``value`` as a float array with one finite entry per name of ``names`` (a model's
+    ``kind``: coordinates or velocities); a ``ModelError`` names ``what`` and, for a
+    non-finite entry, the coordinate."""
+    n = len(names)
+    try:
+        x = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(f"{what} must be numeric, got {value!r:.60}") from None
+    if x.shape != (n,):
+        raise ModelError(f"{what} must have shape ({n},) — {kind} {list(names)}; "
+                         f"got {x.shape}")
+    if not np.all(np.isfinite(x)):
+        k = int(np.flatnonzero(~np.isfinite(x))[0])
+        raise ModelError(f"{what} must be finite (no NaN or inf); '{names[k]}' is {x[k]}")
+    return x

@@ -8,7 +8,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..base.checks import finite_scalar, positive_int
+from ..base.checks import finite_scalar, positive_int, state_vector
 from ..base.codes import (
     MAX_STEPS,
     NEWTON_FAILED,
@@ -152,26 +152,12 @@ def _steps_per_output(method: str, span: float, n_out: int, h: float, max_steps:
 
 def _initial_state(cm: CompiledModel, q0, v0) -> np.ndarray:
     """The initial state [q0, v0]: the model's own, or ``q0`` (nq,) and ``v0`` (nv,) given."""
-    a = cm.arrays
     state = []
-    for name, given, default, n, kind, names in (
-            ("q0", q0, cm.q0, a.nq, "coordinates", cm.q_names),
-            ("v0", v0, cm.v0, a.nv, "velocities", cm.v_names)):
-        if given is None:
-            state.append(default.copy())
-            continue
-        try:
-            x = np.array(given, dtype=float)
-        except (TypeError, ValueError):
-            raise ModelError(f"simulate: {name} must be numeric, got {given!r}") from None
-        if x.shape != (n,):
-            raise ModelError(f"simulate: {name} must have shape ({n},) — {kind} {names}; "
-                             f"got {x.shape}")
-        if not np.all(np.isfinite(x)):
-            bad = names[int(np.flatnonzero(~np.isfinite(x))[0])]
-            raise ModelError(f"simulate: {name} must be finite (no NaN or inf); '{bad}' is "
-                             f"{x[~np.isfinite(x)][0]}")
-        state.append(x)
+    for name, given, default, names, kind in (
+            ("q0", q0, cm.q0, cm.q_names, "coordinates"),
+            ("v0", v0, cm.v0, cm.v_names, "velocities")):
+        state.append(default.copy() if given is None
+                     else state_vector(given, names, f"simulate: {name}", kind))
     return np.concatenate(state)
 
 
