@@ -35,6 +35,13 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
   ``parent_node`` (nb,) node of a flexible parent carrying the joint's marker (−1: the frame);
   ``node_ptr`` (nb+1,) into ``node_s`` (nodes, 3); ``shape_ptr`` (nb+1,) into the flattened
   ``node_phi``/``node_psi`` (entry ``shape_ptr[b] + (3·k + a)·ne + i``); ``ne_max``
+- loads carried at the nodes of flexible bodies (geometric stiffening from the bodies attached
+  there, docs/formulation.md): entries ``ld_ptr[b]:ld_ptr[b+1]`` of flexible body b, each at
+  node ``ld_node[e]``, carrying the bodies ``ld_body[ld_bptr[e]:ld_bptr[e+1]]`` (the subtree
+  hanging from that node), with the unit-load stiffening ``ld_g[ld_gptr[e]:ld_gptr[e+1]]``
+  (ne × ne, row-major); ``ld_com`` (nb, 3) each body's mass centre for its load (a flexible
+  body's undeformed one) [m]
+- ``armature`` (nv,) rotor inertia on each velocity coordinate (joints' ``armature``) [kg·m², kg]
 """
 
 from __future__ import annotations
@@ -120,6 +127,14 @@ class ModelArrays(NamedTuple):
     node_phi: np.ndarray
     node_psi: np.ndarray
     ne_max: int
+    ld_ptr: np.ndarray
+    ld_node: np.ndarray
+    ld_bptr: np.ndarray
+    ld_body: np.ndarray
+    ld_gptr: np.ndarray
+    ld_g: np.ndarray
+    ld_com: np.ndarray
+    armature: np.ndarray
 
 
 class Workspace(NamedTuple):
@@ -467,6 +482,11 @@ def compile_model(model, *, max_bodies: int | None = None) -> CompiledModel:
 
         user_force = combine_user_forces(model.user_forces)
 
+    armature = np.zeros(nv)
+    for i, name in enumerate(order):
+        if vadr[i] >= 0:
+            armature[vadr[i]] = bodies[name].joint.armature_value(name)
+
     inv_ptr = np.zeros(nb + 1, dtype=np.int64)
     node_ptr = np.zeros(nb + 1, dtype=np.int64)
     shape_ptr = np.zeros(nb + 1, dtype=np.int64)
@@ -513,6 +533,8 @@ def compile_model(model, *, max_bodies: int | None = None) -> CompiledModel:
         node_s=cat(nodes, (0, 3)).reshape(-1, 3), shape_ptr=shape_ptr,
         node_phi=cat(phis, (0,)), node_psi=cat(psis, (0,)),
         ne_max=int(body_ne.max()) if nb else 0,
+        **_carried_loads(order, bodies, parent, parent_node, com),
+        armature=armature,
     )
     cm = CompiledModel(
         name=model.name, arrays=arrays, body_names=order, q_names=q_names, v_names=v_names,
@@ -524,6 +546,52 @@ def compile_model(model, *, max_bodies: int | None = None) -> CompiledModel:
     )
     _check_mass_matrix(cm)
     return cm
+
+
+def _carried_loads(order: list[str], bodies: dict, parent: np.ndarray,
+                   parent_node: np.ndarray, com: np.ndarray) -> dict:
+    """The ``ld_*`` arrays: for each flexible body with stiffening, each node that carries
+    bodies (their joints sit on it), the subtree hanging there and the node's unit-load
+    geometric stiffness ``G_j`` (``FlexibleBodyData.load_stiffening``)."""
+    nb = len(order)
+    children: list[list[int]] = [[] for _ in range(nb)]
+    for i in range(nb):
+        if parent[i] >= 0:
+            children[parent[i]].append(i)
+
+    def subtree(i: int) -> list[int]:
+        out, stack = [], [i]
+        while stack:
+            k = stack.pop()
+            out.append(k)
+            stack.extend(children[k])
+        return sorted(out)
+
+    ld_com = np.array(com, dtype=float, copy=True).reshape(nb, 3)
+    ptr = np.zeros(nb + 1, dtype=np.int64)
+    nodes, bptr, members, gptr, gs = [], [0], [], [0], []
+    for i, name in enumerate(order):
+        fb = bodies[name].flex
+        if fb is not None:
+            ld_com[i] = fb.masses @ fb.positions / fb.mass
+        carried: dict[int, list[int]] = {}
+        if fb is not None and np.any(fb.load_stiffening):
+            for c in children[i]:
+                if parent_node[c] >= 0:
+                    carried.setdefault(int(parent_node[c]), []).extend(subtree(c))
+        for node in sorted(carried):
+            nodes.append(node)
+            members.extend(sorted(carried[node]))
+            bptr.append(len(members))
+            gs.append(np.ascontiguousarray(fb.load_stiffening[node]).ravel())
+            gptr.append(gptr[-1] + gs[-1].size)
+        ptr[i + 1] = len(nodes)
+    return dict(
+        ld_ptr=ptr, ld_node=np.array(nodes, dtype=np.int64),
+        ld_bptr=np.array(bptr, dtype=np.int64), ld_body=np.array(members, dtype=np.int64),
+        ld_gptr=np.array(gptr, dtype=np.int64),
+        ld_g=np.ascontiguousarray(np.concatenate(gs)) if gs else np.zeros(0),
+        ld_com=ld_com)
 
 
 def _composite_flags(parent: np.ndarray, parent_node: np.ndarray, sup_ptr: np.ndarray,

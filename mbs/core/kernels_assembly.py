@@ -19,6 +19,56 @@ from .kernels_composite import composite_mass_matrix
 from .kernels_scratch import FA_A0, FA_ALPHA, FA_LIN, S6_H, S6_MG_H, S6_MJ
 
 
+@hot(inline="always")
+def _add_carried_load_stiffening(m, ws, b, eta, ff):
+    """Add ``−Σ_j F_j·G_j·η`` to the modal rows of flexible body b (docs/formulation.md,
+    "Geometric stiffening from carried loads"): the bodies hanging from node j load it with
+    ``F = Σ_c m_c (g − a_c)`` (world), their weight and inertia forces from the mass-centre
+    accelerations known before the solve (``γ_c`` and the prescribed ``J_c,P·q̈_P``, as for the
+    body's own stiffening); ``F_j = e_xᵀ·A_bᵀ·F`` is the axial load along the beam axis x."""
+    ne = m.body_ne[b]
+    A, J, gam, w, qdd = ws.A, ws.J, ws.gam, ws.w, ws.qdd
+    g = m.gravity
+    for e in range(m.ld_ptr[b], m.ld_ptr[b + 1]):
+        F0 = 0.0
+        F1 = 0.0
+        F2 = 0.0
+        for a in range(m.ld_bptr[e], m.ld_bptr[e + 1]):
+            c = m.ld_body[a]
+            mc = m.mass[c]
+            if mc == 0.0:
+                continue
+            l0, l1, l2 = gam[c, 0], gam[c, 1], gam[c, 2]
+            al0, al1, al2 = gam[c, 3], gam[c, 4], gam[c, 5]
+            for k in range(m.presc_v.size):
+                j = m.presc_v[k]
+                l0 += J[c, 0, j] * qdd[j]
+                l1 += J[c, 1, j] * qdd[j]
+                l2 += J[c, 2, j] * qdd[j]
+                al0 += J[c, 3, j] * qdd[j]
+                al1 += J[c, 4, j] * qdd[j]
+                al2 += J[c, 5, j] * qdd[j]
+            # mass centre: a = a_O + A_c·(α × c + ω × (ω × c)) (α, ω, c in body axes)
+            c0, c1, c2 = m.ld_com[c, 0], m.ld_com[c, 1], m.ld_com[c, 2]
+            o0, o1, o2 = w[c, 3], w[c, 4], w[c, 5]
+            x0 = o1 * c2 - o2 * c1
+            x1 = o2 * c0 - o0 * c2
+            x2 = o0 * c1 - o1 * c0
+            t0 = al1 * c2 - al2 * c1 + o1 * x2 - o2 * x1
+            t1 = al2 * c0 - al0 * c2 + o2 * x0 - o0 * x2
+            t2 = al0 * c1 - al1 * c0 + o0 * x1 - o1 * x0
+            F0 += mc * (g[0] - l0 - (A[c, 0, 0] * t0 + A[c, 0, 1] * t1 + A[c, 0, 2] * t2))
+            F1 += mc * (g[1] - l1 - (A[c, 1, 0] * t0 + A[c, 1, 1] * t1 + A[c, 1, 2] * t2))
+            F2 += mc * (g[2] - l2 - (A[c, 2, 0] * t0 + A[c, 2, 1] * t1 + A[c, 2, 2] * t2))
+        axial = A[b, 0, 0] * F0 + A[b, 1, 0] * F1 + A[b, 2, 0] * F2
+        g0 = m.ld_gptr[e]
+        for p in range(ne):
+            acc = 0.0
+            for q in range(ne):
+                acc += m.ld_g[g0 + p * ne + q] * eta[q]
+            ff[6 + p] -= axial * acc
+
+
 @hot()
 def _assemble_flexible(m, ws, b):
     """Add flexible body b (floating frame of reference, ``mbs.flexible``) to M, B and S.
@@ -63,6 +113,8 @@ def _assemble_flexible(m, ws, b):
         fa[FA_A0, r] = (A[0, r] * fa[FA_LIN, 0] + A[1, r] * fa[FA_LIN, 1]
                         + A[2, r] * fa[FA_LIN, 2])
     add_stiffening_force(inv, ne, fa[FA_A0], fa[FA_ALPHA], om, eta, ff, ws.fw)
+    if m.ld_ptr[b + 1] > m.ld_ptr[b]:
+        _add_carried_load_stiffening(m, ws, b, eta, ff)
     for r in range(n6):
         acc = hf[r]
         for k in range(6):
@@ -120,7 +172,7 @@ def assemble(m, ws):
     M_b = [[m·I, −m·A·c̃], [m·c̃·Aᵀ, J_O]], h_b = [m·A·(ω×(ω×c)), ω×(J_O·ω)].
     Subtrees flagged in ``m.composite`` get their M entries from composite inertias instead
     (:func:`~mbs.core.kernels_composite.composite_mass_matrix`); B and S are summed body by
-    body for all.
+    body for all. A joint's ``armature`` adds to the diagonal.
     """
     nv = m.nv
     sup_ptr, sup_idx, masses, inertia_o, com = m.sup_ptr, m.sup_idx, m.mass, m.inertia_o, m.com
@@ -212,3 +264,5 @@ def assemble(m, ws):
                 acc += J[b, r, i] * f[b, r]
             S[i] += acc
     composite_mass_matrix(m, ws)
+    for i in range(nv):  # rotor inertias on the joints' coordinates (armature)
+        M[i, i] += m.armature[i]

@@ -96,6 +96,12 @@ def reference_terms(model, q: np.ndarray, v: np.ndarray):
         gam[name] = g
 
     M = np.zeros((nv, nv))
+    vpos = 0
+    for name in names:  # rotor inertias on the joint coordinates: M_ii += armature
+        j = model.bodies[name].joint
+        if j.nv == 1:
+            M[vpos, vpos] += j.armature_value(name)
+        vpos += j.nv + model.bodies[name].n_modes
     B = np.zeros(nv)
     S = np.zeros(nv)
     grav = np.asarray(model.gravity, dtype=float)

@@ -15,7 +15,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..base.errors import ModelError
-from .invariants import beam_stiffening_tensors, compute_invariants
+from .invariants import (
+    beam_stiffening_tensors,
+    compute_invariants,
+    node_load_stiffening,
+    segment_geometric_stiffness,
+)
 from .kernels import (
     INVARIANT_FIELDS,
     WORK_SIZE,
@@ -76,6 +81,9 @@ class FlexibleBodyData:
         mode_names: ne mode names.
         stiffening: whether geometric stiffening is on (off: the tensors are zero).
         packed: the packed invariants (layout: :func:`invariant_layout`).
+        load_stiffening: (N, ne, ne) geometric stiffness per unit axial load (body ``x``,
+            tension positive) applied at each node, ``G_j``: the loads of bodies attached at
+            node ``j`` stiffen the body by ``F_x·G_j`` (zero when stiffening is off).
     """
 
     name: str
@@ -89,6 +97,7 @@ class FlexibleBodyData:
     mode_names: tuple[str, ...]
     stiffening: bool
     packed: NDArray
+    load_stiffening: NDArray
 
     @property
     def n_nodes(self) -> int:
@@ -245,8 +254,8 @@ def flexible_body(name: str, *, positions: ArrayLike, masses: ArrayLike, inertia
                   damping_ratios: ArrayLike | None = None,
                   rayleigh: tuple[float, float] | None = None,
                   mode_names: Sequence[str] | None = None, stiffening: bool = True,
-                  stiffening_tensors: tuple[ArrayLike, ArrayLike, ArrayLike] | None = None
-                  ) -> FlexibleBodyData:
+                  stiffening_tensors: tuple[ArrayLike, ArrayLike, ArrayLike] | None = None,
+                  load_stiffening: ArrayLike | None = None) -> FlexibleBodyData:
     """Validate a lumped-node description and compute its inertia invariants.
 
     Args:
@@ -268,6 +277,11 @@ def flexible_body(name: str, *, positions: ArrayLike, masses: ArrayLike, inertia
         stiffening_tensors: ``(Ka, Kalpha, Komega)`` of shapes (3, ne, ne), (3, ne, ne),
             (3, 3, ne, ne) (e.g. ``ModalBeam.stiffening_tensors()``); default: computed from the
             nodes by :func:`beam_stiffening_tensors` (a beam along body x, clamped at node 0).
+        load_stiffening: (N, ne, ne) geometric stiffness per unit axial load at each node
+            (e.g. ``ModalBeam.load_stiffening()``), scaled in a run by the loads of the bodies
+            attached at the nodes; default: from the nodes by :func:`node_load_stiffening`
+            when the tensors are computed from the nodes too, else zero (given tensors without
+            load stiffening: the carried loads do not stiffen the body).
 
     At most one of ``damping``, ``damping_ratios``, ``rayleigh`` may be given (none: no
     damping).
@@ -374,10 +388,12 @@ def flexible_body(name: str, *, positions: ArrayLike, masses: ArrayLike, inertia
     if not isinstance(stiffening, (bool, np.bool_)):
         raise ModelError(f"flexible body '{name}': stiffening must be True or False, "
                          f"got {stiffening!r}")
+    loads = np.zeros((n, ne, ne))
     if not stiffening:
         tensors = (np.zeros((3, ne, ne)), np.zeros((3, ne, ne)), np.zeros((3, 3, ne, ne)))
     elif stiffening_tensors is None:
         tensors = beam_stiffening_tensors(name, s, m, phi)
+        loads = node_load_stiffening(segment_geometric_stiffness(s, phi))
     else:
         if len(stiffening_tensors) != 3:
             raise ModelError(f"flexible body '{name}': stiffening_tensors must be "
@@ -388,17 +404,25 @@ def flexible_body(name: str, *, positions: ArrayLike, masses: ArrayLike, inertia
                 stiffening_tensors, ("Ka", "Kalpha", "Komega"),
                 ((3, ne, ne), (3, ne, ne), (3, 3, ne, ne)),
                 ("(3, ne, ne)", "(3, ne, ne)", "(3, 3, ne, ne)"), strict=True)))
+    if stiffening and load_stiffening is not None:
+        loads = _array(name, "load_stiffening", load_stiffening, (n, ne, ne), "(N, ne, ne)")
+        if np.abs(loads - loads.transpose(0, 2, 1)).max() > 1e-9 * max(np.abs(loads).max(),
+                                                                        1e-300):
+            raise ModelError(f"flexible body '{name}': load_stiffening must be symmetric in "
+                             "its last two axes")
     inv.update(Ke=K, De=D, Ka=tensors[0], Kalpha=tensors[1], Komega=tensors[2])
     layout = invariant_layout(ne)
     packed = np.empty(layout["size"][0])
     for field in INVARIANT_FIELDS:
         o, shape = layout[field]
         packed[o:o + int(np.prod(shape))] = np.asarray(inv[field], dtype=float).ravel()
-    for a in (s, m, J, phi, psi, K, D, packed):
+    loads = np.ascontiguousarray(loads, dtype=float)
+    for a in (s, m, J, phi, psi, K, D, packed, loads):
         a.setflags(write=False)
     return FlexibleBodyData(name=name, positions=s, masses=m, inertias=J, phi=phi, psi=psi,
                             stiffness=K, damping=D, mode_names=names,
-                            stiffening=bool(stiffening), packed=packed)
+                            stiffening=bool(stiffening), packed=packed,
+                            load_stiffening=loads)
 
 
 def flexible_body_from_beam(name: str, beam: ModalBeam, *,
@@ -416,4 +440,5 @@ def flexible_body_from_beam(name: str, beam: ModalBeam, *,
         phi=beam.phi, psi=beam.psi, stiffness=beam.stiffness, damping=damping,
         damping_ratios=damping_ratios, rayleigh=rayleigh, mode_names=beam.mode_names,
         stiffening=stiffening,
-        stiffening_tensors=beam.stiffening_tensors() if stiffening else None)
+        stiffening_tensors=beam.stiffening_tensors() if stiffening else None,
+        load_stiffening=beam.load_stiffening() if stiffening else None)

@@ -12,7 +12,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..base.errors import ModelError
 
-__all__ = ["beam_stiffening_tensors", "compute_invariants", "segment_geometric_stiffness"]
+__all__ = ["beam_stiffening_tensors", "compute_invariants", "node_load_stiffening",
+           "segment_geometric_stiffness"]
 
 
 def _skew_stack(v: NDArray) -> NDArray:
@@ -62,6 +63,20 @@ def segment_geometric_stiffness(positions: ArrayLike, phi: ArrayLike) -> NDArray
     dx = np.diff(s[:, 0])
     slope = np.diff(f[:, 1:3, :], axis=0) / dx[:, None, None]  # (N−1, 2, ne)
     return np.einsum("eci,ecj,e->eij", slope, slope, dx)
+
+
+def node_load_stiffening(segment_stiffness: ArrayLike) -> NDArray:
+    """Geometric stiffness per unit axial load at each node of a beam clamped at node 0.
+
+    A force along body ``x`` at node ``j`` (tension positive) is carried by the segments
+    ``0 … j−1`` between node 0 and node ``j``: ``G_j = Σ_{e<j} G_e`` for the segment matrices
+    ``G_e`` (N−1, ne, ne) of :func:`segment_geometric_stiffness`; ``G_0 = 0``. Returns
+    (N, ne, ne).
+    """
+    Ge = np.asarray(segment_stiffness, dtype=float)
+    out = np.zeros((Ge.shape[0] + 1,) + Ge.shape[1:])
+    out[1:] = np.cumsum(Ge, axis=0)
+    return out
 
 
 def beam_stiffening_tensors(name: str, positions: ArrayLike, masses: ArrayLike,

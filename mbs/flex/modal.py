@@ -139,6 +139,17 @@ class ModalBeam:
         N = _element_vector("axial_forces", axial_forces, self.n_elements)
         return np.einsum("e,eij->ij", N, self.geometric_stiffness)
 
+    def load_stiffening(self) -> NDArray:
+        """Geometric stiffness per unit axial load at each node, (N, k, k).
+
+        A force ``F`` along body ``x`` applied at node ``j`` (tension positive: pulling away
+        from node 0) is carried by every element between node 0 and node ``j``, so
+        ``K_g = F·G_j`` with ``G_j = Σ_{e: j beyond e} geometric_stiffness[e]``; node 0 carries
+        nothing (``G_0 = 0``). The engine scales ``G_j`` by the loads of the bodies attached
+        at node ``j`` (docs/formulation.md, "Geometric stiffening from carried loads").
+        """
+        return np.einsum("ej,epq->jpq", self.outboard(), self.geometric_stiffness)
+
     def stiffening_tensors(self) -> tuple[NDArray, NDArray, NDArray]:
         """Tensors of the inertial geometric stiffening, linear in the frame's motion.
 
