@@ -43,6 +43,7 @@ def mechanical_energy(cm, q, v, ws=None) -> dict:
             continue
         kin += 0.5 * m * vo @ vo + m * vo @ (A @ np.cross(om, c)) + 0.5 * om @ a.inertia_o[b] @ om
         pot -= m * a.gravity @ (ws.r[b] + A @ c)
+    kin += 0.5 * float(np.sum(a.armature * ws.v * ws.v))  # rotor inertias on the joints
     for e in range(a.sd_a.size):
         pa, pb = a.sd_a[e], a.sd_b[e]
         ra = _point(ws, a.pt_body[pa], a.pt_pos[pa])

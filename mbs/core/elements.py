@@ -63,7 +63,9 @@ def check_inertia(inertia: np.ndarray, what: str) -> np.ndarray:
     if p[0] + p[1] < p[2] * (1.0 - 1e-9) - 1e-12 * scale:
         raise ModelError(
             f"{what}: principal moments {p.tolist()} violate the triangle inequality "
-            "I1 + I2 ≥ I3 (no real mass distribution has them)"
+            "I1 + I2 ≥ I3 (no real mass distribution has them; a thin disc of polar moment J "
+            "has J/2 about its diameters, and a rotor inertia about a joint axis alone is the "
+            "joint's armature=...)"
         )
     return j
 

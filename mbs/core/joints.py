@@ -59,6 +59,25 @@ def _unit_axis(axis, owner: str) -> np.ndarray:
     return a / n
 
 
+def _armature(value, owner: str, unit: str) -> float:
+    a = finite_scalar(value, f"{owner}: armature [{unit}]")
+    if a < 0.0:
+        raise ModelError(f"{owner}: armature must be ≥ 0 {unit}, got {a}")
+    return a
+
+
+def reflected_inertia(inertia: float, ratio: float) -> float:
+    """The inertia ``J·n²`` [kg·m²] of a rotor of inertia ``J`` [kg·m²] geared to spin ``n``
+    times as fast as the joint it is reflected to (``n`` = the gearbox ratio: 97 for the NREL
+    5-MW generator on the low-speed shaft); use it as a :class:`Revolute` ``armature``."""
+    j = finite_scalar(inertia, "reflected_inertia: inertia [kg·m²]")
+    n = finite_scalar(ratio, "reflected_inertia: ratio")
+    if j < 0.0 or n == 0.0:
+        raise ModelError(f"reflected_inertia: needs inertia ≥ 0 kg·m² and a nonzero ratio, "
+                         f"got {j} and {n}")
+    return j * n * n
+
+
 @dataclass
 class Joint:
     """Base of all joints; ``names`` overrides the default coordinate names."""
@@ -97,6 +116,10 @@ class Joint:
     def axis_vector(self, body: str) -> np.ndarray:
         return np.zeros(3)
 
+    def armature_value(self, body: str) -> float:
+        """The rotor inertia on the joint's coordinate (0 for joints without one)."""
+        return 0.0
+
     def initial(self, body: str) -> tuple[np.ndarray, np.ndarray]:
         """Initial positions (nq,) and velocities (nv,)."""
         return np.zeros(self.nq), np.zeros(self.nv)
@@ -109,12 +132,22 @@ class Fixed(Joint):
 
 @dataclass
 class Revolute(Joint):
-    """Rotation about ``axis`` (marker axes = child axes); coordinate: angle [rad]."""
+    """Rotation about ``axis`` (marker axes = child axes); coordinate: angle [rad].
+
+    ``armature`` [kg·m²] ≥ 0 is a rotor inertia on the coordinate (a motor or generator rotor
+    driven through the joint, a hub's polar inertia): it adds ``armature·q̈`` to the joint's
+    equation and ``½·armature·q̇²`` to the kinetic energy. A rotor geared at ratio ``n`` (it spins
+    ``n`` times faster than the joint) has the reflected inertia ``J·n²``
+    (:func:`reflected_inertia`). The rotor's coupling with the rotation of the parent
+    (``J·n·ω_p·axis``, of relative size ``1/n``) and its gyroscopic moment are neglected, as in
+    MuJoCo's armature; model the rotor as a body of its own where they matter.
+    """
 
     axis: tuple = (0.0, 0.0, 1.0)
     q0: float = 0.0
     qd0: float = 0.0
     names: tuple[str, ...] | None = None
+    armature: float = 0.0
 
     type_code = REVOLUTE
     nq = 1
@@ -126,6 +159,9 @@ class Revolute(Joint):
     def axis_vector(self, body):
         return _unit_axis(self.axis, f"revolute joint of body '{body}'")
 
+    def armature_value(self, body):
+        return _armature(self.armature, f"revolute joint of body '{body}'", "kg·m²")
+
     def initial(self, body):
         return (
             np.array([finite_scalar(self.q0, f"revolute joint of body '{body}': q0")]),
@@ -135,12 +171,17 @@ class Revolute(Joint):
 
 @dataclass
 class Prismatic(Joint):
-    """Translation along ``axis`` (marker axes); coordinate: displacement [m]."""
+    """Translation along ``axis`` (marker axes); coordinate: displacement [m].
+
+    ``armature`` [kg] ≥ 0: a mass on the coordinate (e.g. a ball-screw drive's rotor reflected
+    to the slide), adding ``armature·q̈`` to the joint's equation (see :class:`Revolute`).
+    """
 
     axis: tuple = (1.0, 0.0, 0.0)
     q0: float = 0.0
     qd0: float = 0.0
     names: tuple[str, ...] | None = None
+    armature: float = 0.0
 
     type_code = PRISMATIC
     nq = 1
@@ -151,6 +192,9 @@ class Prismatic(Joint):
 
     def axis_vector(self, body):
         return _unit_axis(self.axis, f"prismatic joint of body '{body}'")
+
+    def armature_value(self, body):
+        return _armature(self.armature, f"prismatic joint of body '{body}'", "kg")
 
     def initial(self, body):
         return (
