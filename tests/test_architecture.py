@@ -14,7 +14,8 @@ tomllib = pytest.importorskip("tomllib")  # Python ≥ 3.11
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The layers of ``mbs``, lowest first: a module may import its own layer and those before it.
-LAYERS = ("base", "flex", "core", "solve", "excitation", "analysis", "viz", "app")
+LAYERS = ("base", "flex", "core", "solve", "excitation", "io", "analysis", "turbine", "viz",
+          "app")
 MAX_LINES = 800
 
 
