@@ -170,12 +170,17 @@ class BeamFE:
         K: (6N, 6N) stiffness [N/m, N, N·m], unconstrained.
         M_consistent: (6N, 6N) consistent mass, point masses and inertias included.
         M_lumped: (6N, 6N) block-diagonal lumped mass built from ``node_masses`` and
-            ``node_inertias``.
+            ``node_inertias`` (plus, for a mass centre off the reference axis, the static
+            moment coupling a node's translation and rotation, :mod:`mbs.flex.sections`).
         KG_elements: (n_elem, 12, 12) element geometric stiffness per unit axial tension [1/m].
         node_masses: (N,) lumped node masses [kg] (half of each adjacent element + point mass).
         node_inertias: (N, 3, 3) lumped node rotary inertias in body axes [kg·m²].
         free_dofs: indices of the DOFs left free by the boundary condition.
         boundary: one of :data:`BOUNDARY_CONDITIONS`.
+        node_offsets: (N, 3) centre of each lumped node mass relative to its node [m] (a mass
+            centre off the reference axis, :mod:`mbs.flex.sections`), or ``None``: at the node.
+            ``M_lumped`` then couples the node's translation and rotation by the static moment
+            ``m·node_offsets``; ``node_inertias`` stay about the node.
     """
 
     x: NDArray
@@ -188,6 +193,7 @@ class BeamFE:
     node_inertias: NDArray
     free_dofs: NDArray
     boundary: str
+    node_offsets: NDArray | None = None
 
     @property
     def n_nodes(self) -> int:
@@ -260,16 +266,8 @@ def beam_fe(length: float, *, EA: PropertyLike, EIy: PropertyLike, EIz: Property
     """
     length = _positive_scalar("length", length)
     n_elements = _positive_int("n_elements", n_elements)
-    limit = MAX_ELEMENTS if max_elements is None else _positive_int("max_elements", max_elements)
-    if n_elements > limit:
-        gb = 2 * 8 * (6 * (n_elements + 1)) ** 2 / 1e9
-        raise ModelError(
-            f"beam_fe: n_elements = {n_elements} exceeds the limit of {limit} elements (its "
-            f"dense stiffness and mass matrices would take {gb:.3g} GB); raise it with "
-            f"beam_fe(..., max_elements=...) or mbs.flex.beam.MAX_ELEMENTS")
-    if not isinstance(boundary, str) or boundary not in BOUNDARY_CONDITIONS:
-        raise ValueError(
-            f"boundary must be one of {list(BOUNDARY_CONDITIONS)}, got {boundary!r}")
+    _check_element_count("beam_fe", n_elements, max_elements)
+    _check_boundary(boundary)
     if not isinstance(rotary_inertia, bool):
         raise TypeError(f"rotary_inertia must be a bool, got {type(rotary_inertia).__name__}")
     n_nodes = n_elements + 1
@@ -297,23 +295,15 @@ def beam_fe(length: float, *, EA: PropertyLike, EIy: PropertyLike, EIz: Property
     pm = _point_masses(point_masses, n_nodes)
     pj = _point_inertias(point_inertias, n_nodes)
 
-    n_dof = 6 * n_nodes
-    K = np.zeros((n_dof, n_dof))
-    Mc = np.zeros((n_dof, n_dof))
-    KG = np.zeros((n_elements, 12, 12))
+    elements = []
     masses = pm.copy()
     inertias = pj.copy()
-    element_nodes = np.column_stack([np.arange(n_elements), np.arange(1, n_nodes)])
     for e in range(n_elements):
         el = le[e]
-        ke, me, ge = _element_matrices(
+        elements.append(_element_matrices(
             el, EA_e[e], EIy_e[e], EIz_e[e], GJ_e[e], rhoA_e[e], rhoJ_e[e], rhoIy_e[e],
             rhoIz_e[e], None if kGAy_e is None else kGAy_e[e],
-            None if kGAz_e is None else kGAz_e[e])
-        d = np.r_[6 * e:6 * e + 12]
-        K[np.ix_(d, d)] += ke
-        Mc[np.ix_(d, d)] += me
-        KG[e] = ge
+            None if kGAz_e is None else kGAz_e[e]))
         half_mass = 0.5 * rhoA_e[e] * el
         transverse = rhoA_e[e] * el**3 / 24.0
         half_inertia = np.diag([0.5 * rhoJ_e[e] * el,
@@ -322,15 +312,71 @@ def beam_fe(length: float, *, EA: PropertyLike, EIy: PropertyLike, EIz: Property
         for node in (e, e + 1):
             masses[node] += half_mass
             inertias[node] += half_inertia
+    return _assemble(x, elements, masses, inertias, pm, pj, boundary)
+
+
+def _check_element_count(caller: str, n_elements: int, max_elements: int | None) -> None:
+    """ModelError if ``n_elements`` exceeds ``max_elements`` (default :data:`MAX_ELEMENTS`)."""
+    limit = MAX_ELEMENTS if max_elements is None else _positive_int("max_elements", max_elements)
+    if n_elements > limit:
+        gb = 2 * 8 * (6 * (n_elements + 1)) ** 2 / 1e9
+        raise ModelError(
+            f"{caller}: n_elements = {n_elements} exceeds the limit of {limit} elements (its "
+            f"dense stiffness and mass matrices would take {gb:.3g} GB); raise it with "
+            f"{caller}(..., max_elements=...) or mbs.flex.beam.MAX_ELEMENTS")
+
+
+def _check_boundary(boundary: object) -> None:
+    """ValueError unless ``boundary`` is one of :data:`BOUNDARY_CONDITIONS`."""
+    if not isinstance(boundary, str) or boundary not in BOUNDARY_CONDITIONS:
+        raise ValueError(
+            f"boundary must be one of {list(BOUNDARY_CONDITIONS)}, got {boundary!r}")
+
+
+def _assemble(x: NDArray, elements: list[tuple[NDArray, NDArray, NDArray]],
+              masses: NDArray, inertias: NDArray, pm: NDArray, pj: NDArray, boundary: str,
+              node_offsets: NDArray | None = None) -> BeamFE:
+    """Assemble element matrices and lumped node masses into a :class:`BeamFE`.
+
+    Args:
+        x: (N,) node stations [m]; element ``e`` joins nodes ``e`` and ``e + 1``.
+        elements: per element, its 12×12 stiffness, consistent mass and unit-tension
+            geometric stiffness.
+        masses, inertias: (N,) lumped node masses [kg] and (N, 3, 3) rotary inertias about the
+            node [kg·m²], point masses ``pm`` and point inertias ``pj`` included.
+        pm, pj: (N,) point masses [kg] and (N, 3, 3) point inertias [kg·m²], added to the
+            consistent mass.
+        boundary: one of :data:`BOUNDARY_CONDITIONS`.
+        node_offsets: (N, 3) centre of each lumped node mass relative to the node [m];
+            ``None``: at the node. The static moment ``S = m·offset`` couples the node's
+            translation and rotation in the lumped mass, ``[[m I, −[S]×], [[S]×, J]]``.
+    """
+    n_nodes = x.size
+    n_elements = len(elements)
+    n_dof = 6 * n_nodes
+    K = np.zeros((n_dof, n_dof))
+    Mc = np.zeros((n_dof, n_dof))
+    KG = np.zeros((n_elements, 12, 12))
+    for e, (ke, me, ge) in enumerate(elements):
+        d = np.r_[6 * e:6 * e + 12]
+        K[np.ix_(d, d)] += ke
+        Mc[np.ix_(d, d)] += me
+        KG[e] = ge
     Ml = np.zeros((n_dof, n_dof))
     for j in range(n_nodes):
         Ml[6 * j:6 * j + 3, 6 * j:6 * j + 3] = masses[j] * np.eye(3)
         Ml[6 * j + 3:6 * j + 6, 6 * j + 3:6 * j + 6] = inertias[j]
+        if node_offsets is not None:
+            sx, sy, sz = masses[j] * node_offsets[j]
+            cross = np.array([[0.0, -sz, sy], [sz, 0.0, -sx], [-sy, sx, 0.0]])
+            Ml[6 * j:6 * j + 3, 6 * j + 3:6 * j + 6] = -cross
+            Ml[6 * j + 3:6 * j + 6, 6 * j:6 * j + 3] = cross
         Mc[6 * j:6 * j + 3, 6 * j:6 * j + 3] += pm[j] * np.eye(3)
         Mc[6 * j + 3:6 * j + 6, 6 * j + 3:6 * j + 6] += pj[j]
+    element_nodes = np.column_stack([np.arange(n_elements), np.arange(1, n_nodes)])
     fixed = {6 * node + dof for node, dof in _FIXED_DOFS[boundary](n_nodes)}
     free = np.array([i for i in range(n_dof) if i not in fixed], dtype=np.int64)
     return BeamFE(x=x, element_nodes=element_nodes, K=K, M_consistent=Mc, M_lumped=Ml,
                   KG_elements=KG, node_masses=masses, node_inertias=inertias, free_dofs=free,
-                  boundary=boundary)
+                  boundary=boundary, node_offsets=node_offsets)
 

@@ -37,8 +37,10 @@ the reduced geometric stiffness is ``K_g = Σ_e N_e · ModalBeam.geometric_stiff
 force ``N_e`` follows from the inertial load of the lumped nodes beyond the element,
 ``N_e = −Σ_{j beyond e} m_j · a_j,x + F_tip`` (see :meth:`ModalBeam.axial_forces`).
 
-The model is built in three modules, re-exported here: :mod:`mbs.flex.section` (tube section
-properties), :mod:`mbs.flex.beam` (element matrices and assembly, :func:`beam_fe`) and
+The model is built in four modules, re-exported here: :mod:`mbs.flex.section` (tube section
+properties), :mod:`mbs.flex.beam` (element matrices and assembly, :func:`beam_fe`),
+:mod:`mbs.flex.sections` (beams from station tables with structural twist, offsets and
+adjustment factors: :class:`SectionTable`, :func:`beam_fe_from_sections`) and
 :mod:`mbs.flex.modal` (:func:`modal_reduction`, :class:`ModalBeam`, :func:`beam_modes`).
 """
 
@@ -47,6 +49,7 @@ from __future__ import annotations
 from .beam import BOUNDARY_CONDITIONS, MODE_FAMILIES, BeamFE, beam_fe
 from .modal import MASS_MODELS, ModalBeam, beam_modes, modal_reduction
 from .section import TubeSection, tube_section
+from .sections import SectionTable, beam_fe_from_sections
 
 __all__ = [
     "BOUNDARY_CONDITIONS",
@@ -54,8 +57,10 @@ __all__ = [
     "MODE_FAMILIES",
     "BeamFE",
     "ModalBeam",
+    "SectionTable",
     "TubeSection",
     "beam_fe",
+    "beam_fe_from_sections",
     "beam_modes",
     "modal_reduction",
     "tube_section",
