@@ -288,3 +288,78 @@ def test_linearize_errors_name_the_argument():
     locked.prescribe("y", Constant(0.0))
     lin = linearize(locked.compile())
     assert lin.coord_names == ["x"] and lin.input_names == ["y"]
+
+
+# --------------------------------------------------------------------------------------------
+# Rigid-body modes
+# --------------------------------------------------------------------------------------------
+def two_discs(J1: float, J2: float, k: float, c_drive: float = 0.0):
+    """Disc 1 free on a revolute joint about Z (ψ), disc 2 on disc 1 (relative angle φ) with a
+    torsional spring k; optionally a speed-proportional torque −c_drive·ψ̇ on disc 1."""
+    m = mbs.Model("two discs")
+    m.add_body("d1", mass=1.0, inertia=(J1 / 2, J1 / 2, J1),
+               joint=mbs.Revolute(axis=(0, 0, 1), names=("psi",)))
+    m.add_body("d2", mass=1.0, inertia=(J2 / 2, J2 / 2, J2), parent="d1",
+               joint=mbs.Revolute(axis=(0, 0, 1), names=("phi",)))
+    m.add_coordinate_spring("shaft", "phi", stiffness=k)
+    if c_drive:
+        m.add_coordinate_force("drive", "psi", (0.0, -c_drive))
+    return m.compile()
+
+
+def test_free_two_disc_system_has_one_rigid_mode_and_the_closed_form_frequency():
+    """ω² = k·(1/J1 + 1/J2); the rigid-body motion ψ (both discs turning together) is
+    reported once, with the eigenvalue 0 of its velocity; with a drive torque −c·ψ̇ that
+    eigenvalue is −c/(J1 + J2) when the shaft is stiff against it."""
+    J1, J2, k = 3.0, 1.5, 900.0
+    lin = linearize(two_discs(J1, J2, k))
+    md = modes(lin)
+    assert md.rigid == 1 and len(md) == 1
+    assert md.omega[0] ** 2 == pytest.approx(k * (1 / J1 + 1 / J2), rel=1e-9)
+    assert np.allclose(md.rigid_shapes[:, 0], [1.0, 0.0], atol=1e-9)
+    assert abs(md.rigid_eigenvalues[0]) < 1e-9
+    # the elastic shape: the discs turn against each other, ψ2 = ψ + φ opposite to ψ
+    x = md.shapes[:, 0]
+    assert (x[0] * J1 + (x[0] + x[1]) * J2) == pytest.approx(0.0, abs=1e-9)  # no momentum
+    # the same state matrix given bare (identity weight): the same frequency
+    assert modes(lin.A).omega[0] == pytest.approx(md.omega[0], rel=1e-12)
+    # a speed-damped rotor: both roots of the rigid motion (0 and ≈ −c/J) leave the modes
+    c = 0.6
+    damped = modes(linearize(two_discs(J1, J2, k, c_drive=c)))
+    assert damped.rigid == 1 and len(damped) == 1
+    assert damped.rigid_eigenvalues[0].real == pytest.approx(-c / (J1 + J2), rel=1e-3)
+
+
+def test_free_rotor_of_the_wind_turbine_gives_one_rigid_mode_and_no_spurious_low_root():
+    """The turbine with the rotor free (lock_rotor = 0, omega0 = 0, e = 0): the finite
+    differences leave a column of K for the rotor angle at the noise level (1e-13 of ‖K‖) and
+    the drive's −k_d·Ω a real root −k_d/J; both are the rigid-body motion, reported once."""
+    from mbs.models.wind_turbine.assembly import compiled
+    from mbs.models.wind_turbine.parameters import check_params
+
+    p = check_params({"lock_rotor": 0, "omega0": 0.0, "e": 0.0})
+    lin = linearize(compiled(p, "runup"))
+    col = np.abs(lin.stiffness[:, lin.coordinate_index("rotor_angle")]).max()
+    assert 0.0 < col < 1e-9 * np.abs(lin.stiffness).max()  # noise, not zero
+    md = modes(lin)
+    assert md.rigid == 1
+    shape = dict(zip(md.names, md.rigid_shapes[:, 0]))
+    assert shape["rotor_angle"] == 1.0
+    assert max(abs(v) for n, v in shape.items() if n != "rotor_angle") < 1e-9
+    assert md.frequency.min() > 0.05
+    assert md.rigid_eigenvalues[0].real == pytest.approx(-p["k_d"] / p["J_C"], rel=0.05)
+    # the same turbine with the rotor locked has the same elastic modes but the rotor's
+    locked = modes(linearize(compiled({**p, "lock_rotor": 1}, "runup")))
+    assert locked.rigid == 0
+    assert np.allclose(md.frequency[:2], locked.frequency[:2], rtol=1e-3)
+
+
+def test_rigid_body_shapes_tolerance_is_relative_to_the_largest_stiffness():
+    from mbs.analysis.linearize import rigid_body_shapes
+
+    K = np.diag([1e6, 1.0, 1e-2])
+    assert rigid_body_shapes(K).shape == (3, 0)
+    assert np.allclose(np.abs(rigid_body_shapes(K, rtol=1e-7)[:, 0]), [0.0, 0.0, 1.0])
+    assert rigid_body_shapes(np.zeros((2, 2))).shape == (2, 2)
+    with pytest.raises(ValueError, match="rtol must lie"):
+        rigid_body_shapes(K, rtol=-1.0)

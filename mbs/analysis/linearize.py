@@ -52,10 +52,11 @@ couplings with higher harmonics (gravity, wind shear, large deflections), leave 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import null_space
 from scipy.optimize import linear_sum_assignment
 
 from ..base.checks import state_vector
@@ -74,6 +75,7 @@ __all__ = [
     "mbc_average",
     "mbc_transform",
     "modes",
+    "rigid_body_shapes",
     "track_modes",
 ]
 
@@ -178,6 +180,13 @@ class Modes:
         shapes: (n, k) complex mode shapes (the coordinate part of the eigenvectors), each
             scaled so that its largest component is 1.
         names: the n coordinate names of the shape rows.
+        rigid_shapes: (n, r) real shapes of the rigid-body (zero-stiffness) motions, a basis of
+            the null space of ``K`` (each scaled so that its largest component is 1); they are
+            not among the k modes. (n, 0) when there is none.
+        rigid_eigenvalues: (r,) the eigenvalues ``λ`` [1/s] of the rigid-body velocities: 0
+            when nothing damps them, ``−c/J`` for a rotor with a speed-proportional torque
+            ``−c·ψ̇``. Each rigid motion accounts for the eigenvalue 0 of its position and this
+            one of its velocity.
     """
 
     eigenvalues: NDArray
@@ -187,9 +196,16 @@ class Modes:
     damping_ratio: NDArray
     shapes: NDArray
     names: list[str]
+    rigid_shapes: NDArray = field(default_factory=lambda: np.zeros((0, 0)))
+    rigid_eigenvalues: NDArray = field(default_factory=lambda: np.zeros(0, dtype=complex))
 
     def __len__(self) -> int:
         return int(self.omega.size)
+
+    @property
+    def rigid(self) -> int:
+        """Number r of rigid-body (zero-stiffness) modes, frequency 0, not counted in ``len``."""
+        return int(self.rigid_shapes.shape[1]) if self.rigid_shapes.ndim == 2 else 0
 
 
 @dataclass(frozen=True)
@@ -240,6 +256,69 @@ def _accelerations(cm: CompiledModel, ws, t: float, q: NDArray, v: NDArray,
     return qdd, reaction
 
 
+def _operating_point(cm: CompiledModel, q: ArrayLike | None, v: ArrayLike | None, t: float,
+                     prescribed: Mapping[str, Sequence[float]] | None, eps: float, who: str):
+    """Check ``cm``, the relative step ``eps`` and the state, evaluate the prescribed laws at
+    ``t`` and apply the ``prescribed`` overrides: returns ``(workspace, q, v, u, fq, eps)``,
+    ``fq`` the position index of each free velocity coordinate. Errors start with ``who``."""
+    if not isinstance(cm, CompiledModel):
+        raise ModelError(f"{who}: cm must be a compiled model (Model.compile()), "
+                         f"got {type(cm).__name__}")
+    eps = float(eps)
+    if not (np.isfinite(eps) and 0.0 < eps < 1e-1):
+        raise ModelError(f"{who}: eps must be a relative step in (0, 0.1), got {eps}")
+    a = cm.arrays
+    fv, pv, pq = a.free_v, a.presc_v, a.presc_q
+    q_of_v = {int(sv): int(sq) for sq, sv in zip(a.scal_q, a.scal_v)}
+    quaternion_free = [cm.v_names[i] for i in fv if int(i) not in q_of_v]
+    if quaternion_free:
+        raise ModelError(f"{who}: free coordinates {quaternion_free} belong to a free joint "
+                         f"(unit quaternion); {who} supports scalar coordinates only — "
+                         "describe that body with prismatic and revolute joints")
+    q = cm.q0.copy() if q is None else state_vector(q, cm.q_names, f"{who}: q")
+    v = cm.v0.copy() if v is None else state_vector(v, cm.v_names, f"{who}: v")
+    ws = cm.new_workspace()
+    status = evaluate(cm, ws, t, q, v)
+    if status != OK:
+        raise ModelError(f"{who}: model '{cm.name}' cannot be evaluated at t = {t} s "
+                         f"(status {status}: singular mass matrix or non-finite state)")
+    q = ws.q.copy()  # prescribed entries now on their laws
+    v = ws.v.copy()
+    u = ws.qdd[pv].copy()
+    for name, value in (prescribed or {}).items():
+        if name not in cm.prescribed_names:
+            raise ModelError(f"{who}: prescribed={{{name!r}: …}} is not a prescribed "
+                             f"coordinate. Valid names: {cm.prescribed_names}")
+        vals = np.asarray(value, dtype=float)
+        if vals.shape != (3,) or not np.all(np.isfinite(vals)):
+            raise ModelError(f"{who}: prescribed[{name!r}] must be 3 finite numbers "
+                             f"(q, q̇, q̈), got {value!r}")
+        k = cm.prescribed_names.index(name)
+        q[pq[k]], v[pv[k]], u[k] = vals
+    fq = np.array([q_of_v[int(i)] for i in fv], dtype=np.int64)
+    return ws, q, v, u, fq, eps
+
+
+def _differences(cm: CompiledModel, ws, t: float, q: NDArray, v: NDArray, u: NDArray,
+                 kind: str, indices: NDArray, eps: float) -> tuple[NDArray, NDArray]:
+    """Central differences of ``q̈_F`` and of the reactions with respect to the entries
+    ``indices`` of ``q``, ``v`` or ``u`` (``kind``), each perturbed by ``±eps·max(1, |x|)``."""
+    a = cm.arrays
+    dq = np.zeros((a.free_v.size, indices.size))
+    dr = np.zeros((a.presc_v.size, indices.size))
+    for j, idx in enumerate(indices):
+        base = {"q": q, "v": v, "u": u}[kind]
+        h = eps * max(1.0, abs(base[idx]))
+        out = []
+        for sign in (1.0, -1.0):
+            qq, vv, uu = q.copy(), v.copy(), u.copy()
+            {"q": qq, "v": vv, "u": uu}[kind][idx] += sign * h
+            out.append(_accelerations(cm, ws, t, qq, vv, uu))
+        dq[:, j] = (out[0][0] - out[1][0]) / (2.0 * h)
+        dr[:, j] = (out[0][1] - out[1][1]) / (2.0 * h)
+    return dq, dr
+
+
 def linearize(cm: CompiledModel, q: ArrayLike | None = None, v: ArrayLike | None = None,
               t: float = 0.0, eps: float = 1e-6, *,
               prescribed: Mapping[str, Sequence[float]] | None = None) -> LinearModel:
@@ -259,62 +338,19 @@ def linearize(cm: CompiledModel, q: ArrayLike | None = None, v: ArrayLike | None
     Returns:
         The :class:`LinearModel`. Its ``qdd`` is the free acceleration at the operating point:
         zero at an equilibrium; otherwise the linearization is about a non-equilibrium state.
+        :func:`mbs.analysis.equilibrium.linearize_at_equilibrium` finds the static equilibrium
+        first.
     """
-    if not isinstance(cm, CompiledModel):
-        raise ModelError(f"linearize: cm must be a compiled model (Model.compile()), "
-                         f"got {type(cm).__name__}")
-    eps = float(eps)
-    if not (np.isfinite(eps) and 0.0 < eps < 1e-1):
-        raise ModelError(f"linearize: eps must be a relative step in (0, 0.1), got {eps}")
+    t = float(t)
+    ws, q, v, u, fq, eps = _operating_point(cm, q, v, t, prescribed, eps, "linearize")
     a = cm.arrays
     fv, pv, pq = a.free_v, a.presc_v, a.presc_q
-    q_of_v = {int(sv): int(sq) for sq, sv in zip(a.scal_q, a.scal_v)}
-    quaternion_free = [cm.v_names[i] for i in fv if int(i) not in q_of_v]
-    if quaternion_free:
-        raise ModelError(f"linearize: free coordinates {quaternion_free} belong to a free joint "
-                         "(unit quaternion); linearize supports scalar coordinates only — "
-                         "describe that body with prismatic and revolute joints")
-    q = cm.q0.copy() if q is None else state_vector(q, cm.q_names, "linearize: q")
-    v = cm.v0.copy() if v is None else state_vector(v, cm.v_names, "linearize: v")
-    t = float(t)
-    ws = cm.new_workspace()
-    status = evaluate(cm, ws, t, q, v)
-    if status != OK:
-        raise ModelError(f"linearize: model '{cm.name}' cannot be evaluated at t = {t} s "
-                         f"(status {status}: singular mass matrix or non-finite state)")
-    q = ws.q.copy()  # prescribed entries now on their laws
-    v = ws.v.copy()
-    u = ws.qdd[pv].copy()
-    for name, value in (prescribed or {}).items():
-        if name not in cm.prescribed_names:
-            raise ModelError(f"linearize: prescribed={{{name!r}: …}} is not a prescribed "
-                             f"coordinate. Valid names: {cm.prescribed_names}")
-        vals = np.asarray(value, dtype=float)
-        if vals.shape != (3,) or not np.all(np.isfinite(vals)):
-            raise ModelError(f"linearize: prescribed[{name!r}] must be 3 finite numbers "
-                             f"(q, q̇, q̈), got {value!r}")
-        k = cm.prescribed_names.index(name)
-        q[pq[k]], v[pv[k]], u[k] = vals
     qdd0, reac0 = _accelerations(cm, ws, t, q, v, u)
     mass = ws.M[np.ix_(fv, fv)].copy()
-
     n, npr = fv.size, pv.size
-    fq = np.array([q_of_v[int(i)] for i in fv], dtype=np.int64)
 
     def columns(kind: str, indices: NDArray) -> tuple[NDArray, NDArray]:
-        dq = np.zeros((n, indices.size))
-        dr = np.zeros((npr, indices.size))
-        for j, idx in enumerate(indices):
-            base = {"q": q, "v": v, "u": u}[kind]
-            h = eps * max(1.0, abs(base[idx]))
-            out = []
-            for sign in (1.0, -1.0):
-                qq, vv, uu = q.copy(), v.copy(), u.copy()
-                {"q": qq, "v": vv, "u": uu}[kind][idx] += sign * h
-                out.append(_accelerations(cm, ws, t, qq, vv, uu))
-            dq[:, j] = (out[0][0] - out[1][0]) / (2.0 * h)
-            dr[:, j] = (out[0][1] - out[1][1]) / (2.0 * h)
-        return dq, dr
+        return _differences(cm, ws, t, q, v, u, kind, indices, eps)
 
     Kq, Rq = columns("q", fq)
     Kv, Rv = columns("v", fv)
@@ -339,13 +375,18 @@ def linearize(cm: CompiledModel, q: ArrayLike | None = None, v: ArrayLike | None
 # --------------------------------------------------------------------------------------------
 # Modes, MAC, frequency response
 # --------------------------------------------------------------------------------------------
-def _state_matrix(system: LinearModel | MBCModel | ArrayLike) -> tuple[NDArray, list[str]]:
+def _state_matrix(system: LinearModel | MBCModel | ArrayLike
+                  ) -> tuple[NDArray, list[str], NDArray]:
+    """The state matrix, the coordinate names and the mass matrix (the identity for a bare
+    matrix) of ``system``."""
     if isinstance(system, (LinearModel, MBCModel)):
         A = system.A
         names = list(system.coord_names if isinstance(system, LinearModel) else system.names)
+        mass = np.asarray(system.mass, dtype=float)
     else:
         A = np.asarray(system, dtype=float)
         names = []
+        mass = None
     if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] % 2:
         raise ModelError(f"modes: the state matrix must be square of even size 2n, "
                          f"got shape {A.shape}")
@@ -354,23 +395,108 @@ def _state_matrix(system: LinearModel | MBCModel | ArrayLike) -> tuple[NDArray, 
     n = A.shape[0] // 2
     if not names:
         names = [f"q{i + 1}" for i in range(n)]
-    return A, names
+    if mass is None or mass.shape != (n, n):
+        mass = np.eye(n)
+    return A, names, mass
 
 
-def modes(system: LinearModel | MBCModel | ArrayLike, *, min_omega: float = 1e-6) -> Modes:
+def rigid_body_shapes(stiffness: ArrayLike, rtol: float = 1e-9) -> NDArray:
+    """An orthonormal basis (n × r) of the rigid-body (zero-stiffness) motions of the
+    mass-normalized stiffness ``K`` (n × n): its right singular vectors whose singular value is
+    at most ``rtol·σ_max`` (all of them when ``K = 0``).
+
+    A direction ``r`` is rigid when ``‖K·r‖ ≤ rtol·‖K‖₂·‖r‖``: its ``ω²`` is below ``rtol``
+    times the largest. The default ``1e-9`` is five times the worst-case central-difference
+    noise of :func:`linearize` with its default step (``ε_mach/eps ≈ 2e-10`` relative to
+    ``‖K‖``; the noise is usually far smaller) and puts the threshold at ``3e-5·ω_max``
+    (1.6 mHz for modes up to 50 Hz): a slower elastic mode counts as rigid.
+    """
+    K = np.asarray(stiffness, dtype=float)
+    if K.ndim != 2 or K.shape[0] != K.shape[1]:
+        raise ValueError(f"rigid_body_shapes: the stiffness must be square, got shape {K.shape}")
+    rtol = float(rtol)
+    if not (np.isfinite(rtol) and 0.0 <= rtol < 1.0):
+        raise ValueError(f"rigid_body_shapes: rtol must lie in [0, 1), got {rtol}")
+    if K.shape[0] == 0:
+        return np.zeros((0, 0))
+    _, sv, Vt = np.linalg.svd(K)
+    return Vt[sv <= rtol * sv[0]].T.copy()
+
+
+def _deflated_eig(A: NDArray, R: NDArray, mass: NDArray
+                  ) -> tuple[NDArray, NDArray, NDArray]:
+    """Eigen-solution of ``A = [[0, I], [−K, −G]]`` with the rigid positions ``R`` (n × r,
+    orthonormal, ``K·R ≈ 0``) taken out: returns the elastic eigenvalues, their coordinate
+    shapes (n × k) and the r eigenvalues of the rigid velocities.
+
+    With ``q = R·a + E·b`` (``E`` spanning the mass-orthogonal complement, ``Rᵀ·M·E = 0``) and
+    ``K·R`` set to 0, the positions ``a`` drop out of the equations: the state ``[b; ȧ; ḃ]``
+    (dimension 2n − r) holds the remaining roots. Of these, the r whose eigenvectors carry the
+    largest share of energy in ``ȧ`` (kinetic ``ȧᴴ·RᵀMR·ȧ`` against that plus ``ḃᴴ·EᵀME·ḃ``
+    and ``|bᴴ·EᵀMKE·b|``) are the rigid velocities; without damping on them they are exactly 0
+    and decoupled. An elastic shape is ``x = R·ȧ/λ + E·b``."""
+    n = A.shape[0] // 2
+    r = R.shape[1]
+    m = n - r
+    K = -A[n:, :n]
+    K = K - (K @ R) @ R.T
+    G = -A[n:, n:]
+    E = null_space(R.T @ mass)
+    Q = np.hstack([R, E])
+    Qi = np.linalg.inv(Q)
+    Kz = Qi @ K @ Q
+    Gz = Qi @ G @ Q
+    Ar = np.zeros((m + n, m + n))
+    Ar[:m, m + r:] = np.eye(m)
+    Ar[m:, :m] = -Kz[:, r:]
+    Ar[m:, m:] = -Gz
+    mu, Y = np.linalg.eig(Ar)
+    b, adot, bdot = Y[:m], Y[m:m + r], Y[m + r:]
+    Maa, Mbb, Kbb = R.T @ mass @ R, E.T @ mass @ E, E.T @ mass @ K @ E
+    ta = np.einsum("ik,ij,jk->k", adot.conj(), Maa, adot).real
+    tb = (np.einsum("ik,ij,jk->k", bdot.conj(), Mbb, bdot).real
+          + np.abs(np.einsum("ik,ij,jk->k", b.conj(), Kbb, b)))
+    share = ta / np.maximum(ta + tb, np.finfo(float).tiny)
+    rigid = np.sort(np.argsort(-share, kind="stable")[:r])
+    rest = np.setdiff1d(np.arange(mu.size), rigid)
+    lam = mu[rest]
+    safe = np.where(np.abs(lam) > 0, lam, 1.0)
+    X = R @ (adot[:, rest] / safe) + E @ b[:, rest]
+    return lam, X, mu[rigid]
+
+
+def modes(system: LinearModel | MBCModel | ArrayLike, *, min_omega: float = 1e-6,
+          rigid_tol: float = 1e-9) -> Modes:
     """Modes of a linear model (or a 2n × 2n state matrix ``[[0, I], [−K, −G]]``).
 
-    Each conjugate pair ``λ, λ̄`` gives one mode (``Im λ > 0``); real eigenvalues (overdamped or
-    rigid motion) are kept as modes of their own with ``damped_omega = 0``, except those with
-    ``|λ| < min_omega`` [rad/s] (rigid-body and cyclic coordinates), which are dropped. The
-    natural frequency is ``ω = |λ|``, the damping ratio ``ζ = −Re λ/ω``; for a lightly damped
-    structure ``Im λ = ω·√(1 − ζ²)``. Shapes are the coordinate rows of the eigenvectors,
-    each scaled so that its largest component is 1.
+    Rigid-body motions come first: the null space of the stiffness ``K`` to the relative
+    tolerance ``rigid_tol`` (:func:`rigid_body_shapes`: ``ω² ≤ rigid_tol·‖K‖₂``, by default
+    well above the finite-difference noise and below any elastic mode) — a free rotor azimuth,
+    a body on a joint without a spring. Each is reported once, in
+    :attr:`Modes.rigid_shapes` with the eigenvalue of its velocity in
+    :attr:`Modes.rigid_eigenvalues`, and not among the modes: both of its roots (the position's
+    0 and the velocity's, e.g. ``−c/J`` of a speed-damped rotor) are taken out of the
+    eigenproblem (the deflation of ``_deflated_eig``, mass-orthogonal to the rigid shapes), so
+    that the noise of a nearly zero column of ``K`` gives no spurious low root. Without
+    rigid-body motions the eigenproblem is that of ``A`` as it stands.
+
+    Each conjugate pair ``λ, λ̄`` gives one mode (``Im λ > 0``); real eigenvalues (overdamped
+    motion) are kept as modes of their own with ``damped_omega = 0``, except those with
+    ``|λ| < min_omega`` [rad/s], which are dropped. The natural frequency is ``ω = |λ|``, the
+    damping ratio ``ζ = −Re λ/ω``; for a lightly damped structure ``Im λ = ω·√(1 − ζ²)``.
+    Shapes are the coordinate rows of the eigenvectors, each scaled so that its largest
+    component is 1.
     """
-    A, names = _state_matrix(system)
+    A, names, mass = _state_matrix(system)
     n = A.shape[0] // 2
-    lam, X = np.linalg.eig(A)
-    scale = max(np.abs(lam).max(), 1.0)
+    R = rigid_body_shapes(-A[n:, :n], rigid_tol)
+    if R.shape[1]:
+        lam, X, rigid_lam = _deflated_eig(A, R, mass)
+    else:
+        lam, X = np.linalg.eig(A)
+        X = X[:n]
+        rigid_lam = np.zeros(0, dtype=complex)
+    scale = max(np.abs(lam).max(initial=0.0), 1.0)
     tol = 1e-9 * scale
     keep = []
     for i, li in enumerate(lam):
@@ -379,7 +505,7 @@ def modes(system: LinearModel | MBCModel | ArrayLike, *, min_omega: float = 1e-6
         if li.imag > -tol:  # one of each conjugate pair, and the real eigenvalues
             keep.append(i)
     keep = np.array(keep, dtype=int)
-    lam, X = lam[keep], X[:n, keep]
+    lam, X = lam[keep], X[:, keep]
     lam = np.where(np.abs(lam.imag) <= tol, lam.real + 0j, lam)
     order = np.argsort(np.abs(lam), kind="stable")
     lam, X = lam[order], X[:, order]
@@ -387,10 +513,14 @@ def modes(system: LinearModel | MBCModel | ArrayLike, *, min_omega: float = 1e-6
         j = int(np.argmax(np.abs(X[:, k])))
         if abs(X[j, k]) > 0:
             X[:, k] = X[:, k] / X[j, k]
+    for k in range(R.shape[1]):
+        R[:, k] /= R[int(np.argmax(np.abs(R[:, k]))), k]
+    rigid_lam = np.where(np.abs(rigid_lam.imag) <= tol, rigid_lam.real + 0j, rigid_lam)
     omega = np.abs(lam)
     return Modes(eigenvalues=lam, omega=omega, frequency=omega / (2.0 * np.pi),
                  damped_omega=np.abs(lam.imag), damping_ratio=-lam.real / omega,
-                 shapes=X, names=names)
+                 shapes=X, names=names, rigid_shapes=R,
+                 rigid_eigenvalues=rigid_lam.astype(complex))
 
 
 def mac(a: ArrayLike, b: ArrayLike, weight: ArrayLike | None = None) -> NDArray:
