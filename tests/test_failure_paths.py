@@ -1,5 +1,6 @@
 """The documented failure paths finish: a diverged run still writes its result, summary and
-replay page, and ``mbs view`` plays the finite part of a result that turns non-finite.
+replay page, ``mbs view`` plays the finite part of a result that turns non-finite, and the run
+of an accelerogram whose record has gone since.
 
 The command-line cases run ``mbs`` in a subprocess, as a user would; the rest checks the pieces
 that make them finish (finite, bounded scene extents) in process.
@@ -7,8 +8,10 @@ that make them finish (finite, bounded scene extents) in process.
 
 from __future__ import annotations
 
+import base64
 import json
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -16,10 +19,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+import umsgpack
 
 import mbs
 from mbs.app.usage import EXIT_FAILED, EXIT_USAGE
-from mbs.models import rotor_column
+from mbs.models import rotor_column, wind_turbine
 from mbs.viz import objects as vo
 from mbs.viz import scene
 from mbs.viz.animation import Animation, VisualObject, animated_bounds
@@ -33,6 +37,17 @@ def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     # The timeout only keeps a hang from blocking the suite; nothing here is timed.
     return subprocess.run([sys.executable, "-m", "mbs", *args], capture_output=True, text=True,
                           cwd=cwd, timeout=900)
+
+
+def page_animation(path: Path) -> list[dict]:
+    """The ``set_animation`` commands of a replay page: every keyframe of every object (the
+    page's other commands carry random object ids)."""
+    block = re.search(r"var commands = \[(.*?)\];", path.read_text(encoding="utf-8"),
+                      re.DOTALL)
+    assert block is not None, f"{path} has no embedded command list"
+    commands = [umsgpack.unpackb(base64.b64decode(s))
+                for s in re.findall(r'"([^"]+)"', block[1])]
+    return [c for c in commands if c.get("type") == "set_animation"]
 
 
 def page_title(path: Path) -> str:
@@ -105,6 +120,51 @@ def test_view_plays_the_finite_part_of_a_result_with_nan(tmp_path):
     title = page_title(out / "viewer.html")
     assert f"not finite from t = {r.t[n]:.4g} s on" in title
     assert f"shown to t = {r.t[n - 1]:.4g} s" in title
+
+
+def test_view_of_an_accelerogram_run_needs_no_record(tmp_path):
+    """The viewer replays the base motion stored in the result: the record moved away, the
+    page is the one of the run, keyframe for keyframe."""
+    from mbs.excitation.accelerogram import Accelerogram
+
+    rec = Accelerogram.paper_cosine(dt=0.01)
+    record = tmp_path / "paper.txt"
+    record.write_text("time acceleration\n" + "\n".join(f"{t:.6f} {a:.12e}"
+                                                         for t, a in zip(rec.t, rec.a)))
+    out = tmp_path / "run"
+    p = run_cli("run", "wind_turbine", "--scenario", "accelerogram", "--set",
+                f"record={record}", "--set", "rigid_blades=1", "--t-end", "1", "--no-plots",
+                "--no-progress", "--out", str(out), cwd=tmp_path)
+    assert_finished(p, out, 0)
+    p = run_cli("view", str(out), "--out", "before.html", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    (tmp_path / "moved").mkdir()
+    shutil.move(record, tmp_path / "moved" / record.name)
+    p = run_cli("view", str(out), "--out", "after.html", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "Traceback" not in p.stderr
+    after = page_animation(tmp_path / "after.html")
+    assert after and after == page_animation(tmp_path / "before.html")
+    assert after == page_animation(out / "viewer.html")
+    assert page_title(tmp_path / "after.html") == page_title(out / "viewer.html")
+
+
+def test_stored_motion_replays_the_base_of_a_result():
+    """The stored-samples excitation reproduces the prescribed coordinate it was taken from."""
+    from mbs.app.view import stored_motion
+    from mbs.core.prescribed import Table
+
+    params = {"rigid_blades": 1, "quake_g": 0.2}
+    r = mbs.simulate(wind_turbine.compiled(params, "earthquake"), 1.0, dt_out=0.002)
+    motion = stored_motion(r)
+    assert set(motion) == set(r.reaction_names)
+    law = motion["ground.x"]
+    assert isinstance(law, Table)
+    model = wind_turbine.replay_model(params, "accelerogram", motion)
+    replay = mbs.simulate(model.compile(), 1.0, dt_out=0.002)
+    assert replay.coord_names == r.coord_names
+    x, y = r.coord("ground.x"), replay.coord("ground.x")
+    assert np.abs(y - x).max() < 1e-3 * np.abs(x).max()
 
 
 def test_view_refuses_a_result_with_no_finite_sample(tmp_path):

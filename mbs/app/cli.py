@@ -2,8 +2,9 @@
 
     mbs models
     mbs run MODEL [--scenario NAME] [--set KEY=VALUE ...] [--t-end T] [--out DIR]
+            [--checkpoint SECONDS]
     mbs analytic MODEL [--set KEY=VALUE ...] [--json]
-    mbs view DIR_OR_RESULT [--model MODEL] [--html FILE] [--scale S] [--speed V]
+    mbs view DIR_OR_RESULT [--model MODEL] [--html FILE | --out FILE] [--scale S] [--speed V]
     mbs sweep MODEL --grid KEY=START:STOP:N ... [--workers N] [--scheduler ADDRESS] [--out DIR]
 
 MODEL is a built-in model's name (``mbs models`` lists them), a module name
@@ -36,7 +37,13 @@ from ..base.parameters import has_unit, is_flag, is_integer
 from ..excitation.ground import base_loads
 from ..solve.simulate import METHODS
 from .registry import ModelLoadError, list_models, load_model, model_label, resolve_parameters
-from .runner import INTERRUPTED, run_directory_problem, run_scenario
+from .runner import (
+    INTERRUPTED,
+    PARTIAL_FILE,
+    Checkpoint,
+    run_directory_problem,
+    run_scenario,
+)
 from .sweep import add_sweep_parser, cmd_sweep
 from .usage import (
     EXIT_FAILED,
@@ -55,6 +62,8 @@ BASE_FIGURES = {
     "peak_base_shear": ("N", "peak |base shear| along X, Y, Z"),
     "peak_overturning_moment": ("N·m", "peak |overturning moment| about X, Y, Z at the base"),
 }
+#: The default wall-time interval of ``mbs run --checkpoint`` [s].
+CHECKPOINT_INTERVAL = 30.0
 #: The commands that take a MODEL, whose ``--help`` lists the model's parameters.
 _MODEL_COMMANDS = ("run", "analytic", "sweep")
 _MODEL_HELP = ("a built-in model's name (mbs models lists them), a module name (mypkg.my_model) "
@@ -213,10 +222,15 @@ def cmd_run(args) -> int:
     problem = run_directory_problem(out)
     if problem is not None:
         raise UsageError(f"cannot write the output directory {str(out)!r}: {problem}")
+    interval = args.checkpoint
+    if not np.isfinite(interval) or interval < 0:
+        raise UsageError(f"--checkpoint must be ≥ 0 s and finite (0: no checkpoints), "
+                         f"got {interval}")
+    checkpoint = Checkpoint(out / PARTIAL_FILE, interval)
     t_start = time.perf_counter()
     progress = False if args.no_progress else None
     cm, result, figures = run_scenario(module, scenario, params, t_end, progress=progress,
-                                       method=args.method)
+                                       method=args.method, checkpoint=checkpoint)
     interrupted = result.status == INTERRUPTED
     reactions = {}
     for k, name in enumerate(result.reaction_names):
@@ -246,9 +260,12 @@ def cmd_run(args) -> int:
             summary["files"] = files
             write_json_atomic(work / "summary.json", summary)
     except OSError as exc:
-        print(f"mbs: error: cannot write the output directory {str(out)!r}: {exc}",
+        kept = (f"; the checkpoint {PARTIAL_FILE} there holds the samples up to "
+                f"t = {checkpoint.t:.6g} s" if checkpoint.saves else "")
+        print(f"mbs: error: cannot write the output directory {str(out)!r}: {exc}{kept}",
               file=sys.stderr)
         return EXIT_FAILED
+    checkpoint.remove()  # gone with the directory that the run's files replaced
     print(f"{model_name}/{scenario}: {result.message}")
     print_figures(module, figures)
     print(f"  wrote {', '.join(files)} to {out}")
@@ -356,6 +373,11 @@ def _build(epilogs: dict[str, str] | None = None):
     r.add_argument("--out", metavar="DIR",
                    help="output directory, replaced whole by the run's files once they are "
                         "all written (default: out/MODEL/SCENARIO)")
+    r.add_argument("--checkpoint", type=float, default=CHECKPOINT_INTERVAL, metavar="SECONDS",
+                   help=f"save the samples so far to DIR/{PARTIAL_FILE} every SECONDS of wall "
+                        f"time while the run integrates, so that a killed run leaves them "
+                        f"(removed when the run ends; 0: never; default: "
+                        f"{CHECKPOINT_INTERVAL:g})")
     r.add_argument("--method", choices=list(METHODS), metavar="METHOD",
                    help=f"the integrator, one of {', '.join(METHODS)} (default: the "
                         f"scenario's, else dopri5)")
@@ -386,7 +408,7 @@ def _build(epilogs: dict[str, str] | None = None):
                    help="rebuild the run's model from MODEL: a built-in model's name, a module "
                         "name or a model file, whose code runs (default: the built-in model "
                         "that the result names; a result of another model needs --model)")
-    v.add_argument("--html", metavar="FILE",
+    v.add_argument("--html", "--out", dest="html", metavar="FILE",
                    help="write the page to FILE and exit (default: serve it live on "
                         "loopback until Ctrl-C)")
     v.add_argument("--scale", type=float, default=None, metavar="S",

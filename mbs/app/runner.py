@@ -5,9 +5,13 @@ result. ``mbs run``, every case of a sweep and the models' own scripts go throug
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+import sys
+import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import ModuleType
+
+import numpy as np
 
 from ..base.files import output_directory_problem
 from ..core.compiled import CompiledModel
@@ -15,10 +19,98 @@ from ..solve.result import Result
 from ..solve.simulate import simulate
 from .registry import model_label, model_source, resolve_parameters
 
-#: The status of a :class:`mbs.Result` whose simulation was interrupted (Ctrl-C).
+#: The status of a :class:`mbs.Result` whose simulation was interrupted (Ctrl-C), or of the
+#: partial result of a checkpoint (its ``meta["partial"]`` is True).
 INTERRUPTED = 1
+#: The checkpoint of a run in progress, in its output directory (see :class:`Checkpoint`).
+PARTIAL_FILE = "result.partial.npz"
 #: The files by which a directory is known as the output of a run, which a new run may replace.
-RUN_MARKERS = ("summary.json", "result.npz")
+RUN_MARKERS = ("summary.json", "result.npz", PARTIAL_FILE)
+#: A checkpoint waits at least this many times as long as its last save took [-], so that
+#: saving the samples of a long run takes at most about 1/10 of its time.
+CHECKPOINT_COST_RATIO = 10.0
+
+
+class Checkpoint:
+    """The periodic checkpoint of a run: ``simulate(..., on_samples=checkpoint)`` saves the
+    samples computed so far to ``path`` (a partial :class:`mbs.Result`, status 1 and
+    ``meta["partial"]`` True, with the run's metadata) every ``interval`` seconds of wall time
+    [s], the first once ``interval`` has passed since :meth:`start` (a shorter run saves none),
+    each written atomically (a temporary file, fsynced, renamed:
+    :func:`mbs.base.files.write_atomic`). So a run that is killed (``kill -9``, a power cut)
+    leaves the samples of its last checkpoint, which ``Result.load`` and ``mbs view`` read.
+    ``interval`` 0 saves none; :meth:`start` still removes the checkpoint of an earlier run.
+
+    The next save waits at least :data:`CHECKPOINT_COST_RATIO` times as long as the last one
+    took. A save that fails (``OSError``: disk full, directory gone) is reported on stderr once
+    and ends the checkpoints of the run, not the run.
+    """
+
+    def __init__(self, path: str | os.PathLike, interval: float):
+        self.path = Path(path)
+        self.interval = float(interval)
+        if not 0.0 <= self.interval < float("inf"):
+            raise ValueError(f"checkpoint interval must be ≥ 0 s and finite, got {interval}")
+        self.meta: dict = {}
+        self.saves = 0
+        self.t: float | None = None
+        self.failed = False
+        self._next = float("inf")
+
+    @property
+    def active(self) -> bool:
+        """Whether it saves at all (``interval`` > 0)."""
+        return self.interval > 0.0
+
+    def start(self, meta: Mapping) -> None:
+        """Start a run with metadata ``meta`` (model, scenario, parameters), which every partial
+        result records: the first save once ``interval`` has passed from now. A checkpoint that
+        an earlier run left at ``path`` (it was killed) is removed first, and stderr says so:
+        the run starts clean."""
+        self._remove_earlier()
+        self.meta = dict(meta)
+        self.saves, self.t, self.failed = 0, None, False
+        self._next = time.monotonic() + self.interval if self.active else float("inf")
+
+    def _remove_earlier(self) -> None:
+        if not self.path.is_file():
+            return
+        try:
+            with np.load(self.path, allow_pickle=False) as z:
+                reached = f"its samples up to t = {float(z['t'][-1]):.6g} s"
+        except Exception:  # numpy/zip raise many types for a damaged file; it goes anyway
+            reached = "unreadable"
+        try:
+            self.path.unlink()
+        except OSError as exc:
+            print(f"mbs: cannot remove the partial result of an earlier run "
+                  f"{str(self.path)!r}: {exc}", file=sys.stderr)
+            return
+        print(f"mbs: replacing the partial result of an earlier run that did not finish "
+              f"({self.path}, {reached})", file=sys.stderr)
+
+    def __call__(self, t: float, samples: Callable[[], Result]) -> None:
+        """The ``on_samples`` hook of :func:`mbs.simulate`: save ``samples()`` when due."""
+        if self.failed or time.monotonic() < self._next:
+            return
+        began = time.monotonic()
+        result = samples()
+        result.meta.update(self.meta)
+        try:
+            result.save(self.path)
+        except OSError as exc:
+            self.failed = True
+            print(f"mbs: cannot write the checkpoint {str(self.path)!r}: {exc}; no more "
+                  f"checkpoints in this run", file=sys.stderr)
+            return
+        self.saves += 1
+        self.t = float(result.t[-1])
+        took = time.monotonic() - began
+        self._next = time.monotonic() + max(self.interval, CHECKPOINT_COST_RATIO * took)
+
+    def remove(self) -> None:
+        """Delete the checkpoint file, if there is one."""
+        self.path.unlink(missing_ok=True)
 
 
 def run_directory_problem(path: str | os.PathLike) -> str | None:
@@ -66,8 +158,8 @@ def end_time(module: ModuleType, scenario: str, t_end: float | None) -> float:
 
 
 def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: float | None = None,
-                 progress: bool | None = False,
-                 method: str | None = None) -> tuple[CompiledModel, Result, dict]:
+                 progress: bool | None = False, method: str | None = None,
+                 checkpoint: Checkpoint | None = None) -> tuple[CompiledModel, Result, dict]:
     """Build, prepare, compile and simulate one scenario of a model module; summarize it.
 
     ``params`` are parameter overrides (resolved over the defaults and the scenario's own
@@ -75,7 +167,9 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     scenario's ``t_end`` [s] unless ``t_end`` is given, its ``dt_out``, ``method`` (unless
     ``method`` is given), ``rtol``, ``atol``, ``h`` and ``max_step``. The module's hooks
     ``prepare(model, scenario, params)``, ``sensors(result, params, scenario, compiled)`` and
-    ``summary(result, params, scenario)`` are called when present.
+    ``summary(result, params, scenario)`` are called when present. A ``checkpoint``
+    (:class:`Checkpoint`) saves the samples of the simulation periodically while it runs, with
+    the metadata below (no sensors).
 
     Returns ``(compiled, result, figures)``: the compiled model, the :class:`mbs.Result` (its
     ``meta`` holds the model's short name ``model``, how it was loaded ``model_source`` (what
@@ -96,9 +190,13 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     for key in ("rtol", "atol", "h", "max_step"):
         if key in sc:
             kw[key] = sc[key]
-    result = simulate(compiled, t_end, progress=progress, **kw)
-    result.meta.update({"model": model_label(module), "model_source": model_source(module),
-                        "scenario": scenario, "params": params})
+    meta = {"model": model_label(module), "model_source": model_source(module),
+            "scenario": scenario, "params": params}
+    if checkpoint is not None:
+        checkpoint.start(meta)
+    hook = checkpoint if checkpoint is not None and checkpoint.active else None
+    result = simulate(compiled, t_end, progress=progress, on_samples=hook, **kw)
+    result.meta.update(meta)
     if hasattr(module, "sensors"):
         result.sensors.update(module.sensors(result, params, scenario, compiled))
     figures = {}

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..base.errors import ModelError
+from ..core.prescribed import Constant, MotionLaw, Table
 from ..solve.result import Result
 from ..viz.scene import _prepare_view, export_result_html, finite_samples
 from ..viz.viewer import serve_forever
@@ -23,7 +24,73 @@ from .registry import (
     model_label,
     resolve_parameters,
 )
+from .runner import PARTIAL_FILE
 from .usage import UsageError
+
+#: The model hook by which ``mbs view`` rebuilds a model from a result alone (see
+#: :func:`stored_motion` and :func:`_rebuild`).
+REPLAY_HOOK = "replay_model"
+
+
+def stored_motion(result: Result) -> dict[str, MotionLaw]:
+    """The stored-samples excitation of ``result``: for each of its prescribed coordinates (its
+    ``reaction_names`` that are coordinates and velocities), a law that replays the stored
+    motion — a :class:`mbs.core.prescribed.Table` of the stored acceleration q̈ [m/s² or
+    rad/s²] over the leading samples where t, q, q̇ and q̈ are finite, integrated from the first
+    sample's q and q̇ (a :class:`Constant` at the first q when fewer than two samples are
+    finite). A model's :data:`REPLAY_HOOK` puts its base on these laws instead of the input
+    files (accelerogram records) that drove the run."""
+    q_index = {name: k for k, name in enumerate(result.coord_names)}
+    v_index = {name: k for k, name in enumerate(result.velocity_names)}
+    t = np.asarray(result.t, dtype=float)
+    motion: dict[str, MotionLaw] = {}
+    for name in result.reaction_names:
+        if name not in q_index or name not in v_index:
+            continue
+        iq, iv = q_index[name], v_index[name]
+        rows = np.column_stack([t, result.q[:, iq], result.qd[:, iv], result.qdd[:, iv]])
+        bad = ~np.all(np.isfinite(rows), axis=1)
+        n = int(np.argmax(bad)) if bad.any() else rows.shape[0]
+        if n >= 2:
+            motion[name] = Table(t[:n].copy(), rows[:n, 3].copy(), v0=float(rows[0, 2]),
+                                 d0=float(rows[0, 1]))
+        elif n == 1:
+            motion[name] = Constant(float(rows[0, 1]))
+    return motion
+
+
+def _rebuild(module, scenario: str | None, params: dict, result: Result):
+    """The builder of the model of ``result``: the model's :data:`REPLAY_HOOK`
+    ``replay_model(params, scenario, motion)`` when it has one, given the stored-samples
+    excitation (:func:`stored_motion`), so that no input file of the run is read again; else
+    ``build(**params)`` and the ``prepare`` hook of the scenario."""
+    hook = getattr(module, REPLAY_HOOK, None)
+    if hook is not None:
+        return hook(params, scenario, stored_motion(result))
+    model = module.build(**params)
+    if scenario is not None and hasattr(module, "prepare"):
+        module.prepare(model, scenario, params)
+    return model
+
+
+def _result_file(p: Path, target: str) -> Path:
+    """The result file of ``target``: the file itself, or of a run directory its
+    ``result.partial.npz`` (the checkpoint of a run that did not finish, newer than any
+    ``result.npz`` beside it, since a finished run replaces the whole directory), else its
+    ``result.npz``."""
+    if not p.is_dir():
+        return p
+    partial = p / PARTIAL_FILE
+    if partial.is_file():
+        earlier = (" (result.npz there holds an earlier finished run)"
+                   if (p / "result.npz").is_file() else "")
+        print(f"mbs view: showing {partial}, the checkpoint of a run that did not "
+              f"finish{earlier}", file=sys.stderr)
+        return partial
+    file = p / "result.npz"
+    if not file.is_file():
+        raise UsageError(f"no result.npz in directory {target}")
+    return file
 
 
 def _trusted_source(file: Path, meta: Mapping, model: str | None) -> str:
@@ -56,9 +123,7 @@ def _load_run(target: str, model: str | None = None):
     p = Path(target)
     if not p.exists():
         raise UsageError(f"no such file or directory: {target}")
-    file = p / "result.npz" if p.is_dir() else p
-    if not file.is_file():
-        raise UsageError(f"no result.npz in directory {target}")
+    file = _result_file(p, target)
     if file.suffix.lower() != ".npz":
         hint = (f"; its run directory is {file.parent}"
                 if (file.parent / "result.npz").is_file() else "")
@@ -90,10 +155,7 @@ def _load_run(target: str, model: str | None = None):
                          f"Valid scenarios: {', '.join(module.SCENARIOS)}")
     try:
         params = resolve_parameters(module, dict(meta.get("params") or {}), scenario)
-        model = module.build(**params)
-        if scenario is not None and hasattr(module, "prepare"):
-            module.prepare(model, scenario, params)
-        cm = model.compile()
+        cm = _rebuild(module, scenario, params, result).compile()
     except (KeyError, ModelError, TypeError) as exc:
         msg = str(exc).strip("'\"")
         raise UsageError(f"cannot rebuild model {name!r} from {file}: {msg}") from None
@@ -102,6 +164,8 @@ def _load_run(target: str, model: str | None = None):
                          f"result {result.coord_names}")
     if result.t.size == 0:
         raise UsageError(f"{file} has no samples to show")
+    if meta.get("partial"):
+        print(f"mbs view: {file}: {result.message}", file=sys.stderr)
     if finite_samples(result) == 0:
         raise UsageError(f"{file} has no finite sample to show: its first sample (time and "
                          "coordinates) is not finite")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -181,6 +182,7 @@ def simulate(
     rho_inf: float = 0.8,
     newton_tol: float = 1e-10,
     max_newton: int = 8,
+    on_samples: Callable[[float, Callable[[], Result]], None] | None = None,
 ) -> Result:
     """Integrate ``model`` (an :class:`mbs.Model` or compiled model) from ``t0`` to ``t_end`` [s].
 
@@ -199,6 +201,15 @@ def simulate(
     that a call lasts ~0.15 s: Ctrl-C, acting between calls, answers within about that time;
     the budget changes no step and no result.
 
+    ``on_samples(t, samples)``, when given, is called after each of those calls (at the
+    progress update, every ~0.15 s of integration) with the time t [s] of the last sample
+    computed and ``samples()``, which returns a :class:`Result` of the samples so far (status 1,
+    a message starting "Partial result", ``meta["partial"]`` True) and is only worth calling
+    when the caller wants them (it copies the samples); a periodic checkpoint of a long run
+    (``mbs run --checkpoint``) decides there whether to save them. An exception it raises ends
+    the run as it would end the integration (``KeyboardInterrupt``: status 1). The scipy
+    methods integrate in one call and do not call it.
+
     Limits, checked before anything is allocated or integrated: at most ``max_samples`` output
     samples ((t_end − t0)/dt_out + 1); at most ``max_steps`` steps — the adaptive numba
     methods stop there with status −1, and a run that needs more is refused up front: the
@@ -212,7 +223,8 @@ def simulate(
             (the error scale atol + rtol·|y| must not vanish where a state component is
             zero); ``max_step`` > 0 (inf allowed); ``rho_inf`` in [0, 1]; ``chunks``,
             ``max_steps``, ``max_samples``, ``max_newton`` integers ≥ 1; a limit above
-            exceeded; ``q0``/``v0`` of the wrong shape or not finite.
+            exceeded; ``q0``/``v0`` of the wrong shape or not finite; ``on_samples`` not a
+            function.
     """
     if method not in METHODS:
         raise ModelError(f"simulate: method must be one of {list(METHODS)}, got {method!r}")
@@ -237,6 +249,9 @@ def simulate(
         raise ModelError(f"simulate: rho_inf must be in [0, 1], got {rho_inf}")
     newton_tol = _positive(newton_tol, "newton_tol", "")
     max_newton = positive_int(max_newton, "simulate: max_newton")
+    if on_samples is not None and not callable(on_samples):
+        raise ModelError(f"simulate: on_samples must be a function (t, samples), got "
+                         f"{type(on_samples).__name__}")
     n_out = _output_intervals(span, dt_out, max_samples)
     if method in ("rk4", "genalpha"):
         h = dt_out / 10.0 if h is None else h
@@ -263,6 +278,29 @@ def simulate(
     prog = _Progress(progress, f"[mbs] {cm.name}", t_end)
     filled = 1
     status, message = 0, "The solver successfully reached the end of the integration interval."
+
+    def result(n: int, status: int, message: str, partial: bool = False) -> Result:
+        """The first ``n`` samples as a Result (copies)."""
+        nq = a.nq
+        meta = {"model": cm.name, "method": method, "rtol": rtol, "atol": atol,
+                "params": _jsonable(cm.params)}
+        if partial:
+            meta["partial"] = True
+        return Result(
+            t=t_grid[:n].copy(), q=out_y[:n, :nq].copy(), qd=out_y[:n, nq:].copy(),
+            qdd=out_qdd[:n].copy(), coord_names=list(cm.q_names),
+            velocity_names=list(cm.v_names), reactions=out_reac[:n].copy(),
+            reaction_names=list(cm.prescribed_names), meta=meta, status=status,
+            message=message, nfev=int(info[I_NFEV]), nsteps=int(info[I_STEPS]),
+            nrejected=int(info[I_NREJ]), wall_time=time.perf_counter() - wall0,
+        )
+
+    def samples_so_far() -> Result:
+        """The samples computed so far, as a partial Result (see ``on_samples``)."""
+        t = t_grid[filled - 1]
+        return result(filled, 1, f"Partial result: the run was at t = {t:.6g} s of t_end = "
+                                 f"{t_end:g} s ({filled} samples) and had not finished.",
+                      partial=True)
     if status0 != OK:
         status, message = -1, _failure_message(cm, status0, t0, info)
     elif method in ("dopri5", "dop853", "rk4", "genalpha"):
@@ -315,6 +353,8 @@ def simulate(
                         done = filled == c1
                     budget.update()
                     prog.update(t_grid[filled - 1])
+                    if on_samples is not None:
+                        on_samples(float(t_grid[filled - 1]), samples_so_far)
                     if done or int(info[I_STATUS]) != OK:
                         break
                 if int(info[I_STATUS]) != OK:
@@ -330,18 +370,7 @@ def simulate(
                                                    atol, max_step, out_y, out_qdd, out_reac)
         info[I_NFEV] = nfev
     prog.close()
-    wall = time.perf_counter() - wall0
-    nq = a.nq
-    return Result(
-        t=t_grid[:filled].copy(), q=out_y[:filled, :nq].copy(), qd=out_y[:filled, nq:].copy(),
-        qdd=out_qdd[:filled].copy(), coord_names=list(cm.q_names),
-        velocity_names=list(cm.v_names), reactions=out_reac[:filled].copy(),
-        reaction_names=list(cm.prescribed_names),
-        meta={"model": cm.name, "method": method, "rtol": rtol, "atol": atol,
-              "params": _jsonable(cm.params)},
-        status=status, message=message, nfev=int(info[I_NFEV]), nsteps=int(info[I_STEPS]),
-        nrejected=int(info[I_NREJ]), wall_time=wall,
-    )
+    return result(filled, status, message)
 
 
 def _jsonable(params: dict) -> dict:

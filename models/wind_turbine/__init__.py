@@ -62,12 +62,13 @@ rotor's mass budget), ``assembly`` (``build``, ``prepare``, ``compiled``), ``out
 diagram, frequency responses, ``analytic``) and ``figures`` (``plots`` and the figures of the
 linear analysis). This module is the model of the registry (``mbs.app.registry``): it exposes
 ``build``, ``PARAMETERS``, ``RULES``, ``SCENARIOS``, ``FIGURES`` and the hooks ``prepare``,
-``summary``, ``plots`` and ``analytic``.
+``replay_model`` (``mbs view`` of an accelerogram run needs no record file: the base motion is
+replayed from the result), ``summary``, ``plots`` and ``analytic``.
 """
 
 from __future__ import annotations
 
-from .assembly import build, compiled, prepare
+from .assembly import build, compiled, prepare, replay_model
 from .components import blade_axes, blade_beam, rotor_properties, tower_beam, tower_body
 from .figures import plot_campbell, plot_frf, plots, steady_speed
 from .linear import (
@@ -97,6 +98,6 @@ __all__ = [
     "blade_axes", "blade_beam", "build", "campbell", "check_params", "compiled",
     "component_frequencies", "equivalent_rotor_column", "format_analytic", "ground_frf",
     "label_modes", "load_record", "plot_campbell", "plot_frf", "plots", "prepare",
-    "reduced_model", "rotor_properties", "sensors", "standstill", "steady_speed", "summary",
-    "tower_beam", "tower_body",
+    "reduced_model", "replay_model", "rotor_properties", "sensors", "standstill",
+    "steady_speed", "summary", "tower_beam", "tower_body",
 ]

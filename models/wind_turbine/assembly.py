@@ -1,15 +1,16 @@
 """The turbine model from engine primitives: ``build``, its visuals, the scenarios' moving base
-(``prepare``) and ``compiled``."""
+(``prepare``), the rebuild of a result for replay (``replay_model``) and ``compiled``."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 import trimesh
 
 import mbs
-from mbs.core.prescribed import Constant, HarmonicPulse
+from mbs.core.prescribed import Constant, HarmonicPulse, MotionLaw
 from mbs.excitation.ground import add_ground_motion
 from mbs.flex.flexible import flexible_body_from_beam
 
@@ -108,6 +109,29 @@ def prepare(model: mbs.Model, scenario: str, params: dict) -> None:
     else:
         raise error(f"unknown scenario {scenario!r}. Valid scenarios: {list(SCENARIOS)}")
     add_ground_motion(model, x=law, y=Constant(0.0), rx=Constant(0.0), ry=Constant(0.0))
+
+
+def replay_model(params: dict, scenario: str | None,
+                 motion: Mapping[str, MotionLaw]) -> mbs.Model:
+    """The model of a result rebuilt for replaying it (the hook of ``mbs view``), without the
+    accelerogram file: ``params`` and ``scenario`` are the result's; for the ``accelerogram``
+    scenario the parameter ``record`` is not read (the file may have moved or gone) and
+    ``ground.x`` follows ``motion["ground.x"]``, the stored-samples law of the result's base
+    motion (``mbs.app.view.stored_motion``); the other scenarios are built and prepared as for
+    the run. The coordinates are those of the run."""
+    if scenario != "accelerogram":
+        p = check_params(params)
+        model = build(**p)
+        if scenario is not None:
+            prepare(model, scenario, p)
+        return model
+    if "ground.x" not in motion:
+        raise error("replay of the accelerogram scenario: the result holds no samples of "
+                    "ground.x")
+    model = build(**check_params({**params, "record": ""}))
+    add_ground_motion(model, x=motion["ground.x"], y=Constant(0.0), rx=Constant(0.0),
+                      ry=Constant(0.0))
+    return model
 
 
 def compiled(params: dict | None = None, scenario: str = "runup"):
