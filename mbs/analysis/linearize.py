@@ -400,10 +400,17 @@ def _state_matrix(system: LinearModel | MBCModel | ArrayLike
     return A, names, mass
 
 
-def rigid_body_shapes(stiffness: ArrayLike, rtol: float = 1e-9) -> NDArray:
+def rigid_body_shapes(stiffness: ArrayLike, rtol: float = 1e-9,
+                      mass: ArrayLike | None = None) -> NDArray:
     """An orthonormal basis (n × r) of the rigid-body (zero-stiffness) motions of the
-    mass-normalized stiffness ``K`` (n × n): its right singular vectors whose singular value is
-    at most ``rtol·σ_max`` (all of them when ``K = 0``).
+    mass-normalized stiffness ``K`` (n × n, ``M⁻¹·K``): its right singular vectors whose
+    singular value is at most ``rtol·σ_max`` (all of them when ``K = 0``).
+
+    With the mass matrix ``mass`` given, the test is made on the symmetric form
+    ``Lᵀ·K·L⁻ᵀ = L⁻¹·K_phys·L⁻ᵀ`` (``M = L·Lᵀ``), whose singular values are the ``ω²``
+    themselves: ``M⁻¹·K`` of a model that mixes coordinates of very different inertia (a
+    drivetrain of 4·10⁷ kg·m² beside mass-normalized modes) is far from normal, and its
+    smallest singular value can lie orders of magnitude below its smallest ``ω²``.
 
     A direction ``r`` is rigid when ``‖K·r‖ ≤ rtol·‖K‖₂·‖r‖``: its ``ω²`` is below ``rtol``
     times the largest. The default ``1e-9`` is five times the worst-case central-difference
@@ -419,8 +426,17 @@ def rigid_body_shapes(stiffness: ArrayLike, rtol: float = 1e-9) -> NDArray:
         raise ValueError(f"rigid_body_shapes: rtol must lie in [0, 1), got {rtol}")
     if K.shape[0] == 0:
         return np.zeros((0, 0))
-    _, sv, Vt = np.linalg.svd(K)
-    return Vt[sv <= rtol * sv[0]].T.copy()
+    if mass is None:
+        _, sv, Vt = np.linalg.svd(K)
+        return Vt[sv <= rtol * sv[0]].T.copy()
+    L = np.linalg.cholesky(np.asarray(mass, dtype=float))
+    Ks = L.T @ K @ np.linalg.inv(L).T  # similar to K; = L⁻¹·K_phys·L⁻ᵀ (symmetric if it is)
+    _, sv, Vt = np.linalg.svd(Ks)
+    Y = Vt[sv <= rtol * sv[0]].T  # null vectors of the symmetric form
+    if Y.shape[1] == 0:
+        return np.zeros((K.shape[0], 0))
+    Q, _ = np.linalg.qr(np.linalg.solve(L.T, Y))  # back to coordinates: q = L⁻ᵀ·y
+    return Q
 
 
 def _deflated_eig(A: NDArray, R: NDArray, mass: NDArray
@@ -489,7 +505,8 @@ def modes(system: LinearModel | MBCModel | ArrayLike, *, min_omega: float = 1e-6
     """
     A, names, mass = _state_matrix(system)
     n = A.shape[0] // 2
-    R = rigid_body_shapes(-A[n:, :n], rigid_tol)
+    R = rigid_body_shapes(-A[n:, :n], rigid_tol,
+                          mass if isinstance(system, (LinearModel, MBCModel)) else None)
     if R.shape[1]:
         lam, X, rigid_lam = _deflated_eig(A, R, mass)
     else:
