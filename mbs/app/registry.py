@@ -7,6 +7,10 @@ A model is a module that exposes:
   (overrides), ``dt_out`` [s], ``method``, and whatever the module's own hooks use
 - ``build(**params) -> mbs.Model``
 - optional hooks: ``prepare(model, scenario, params)`` (e.g. prescribe ground motion),
+  ``initial_state(compiled, params, scenario) -> (q0, v0)`` (where a run starts, e.g. at the
+  static equilibrium), ``replay_model(params, scenario, motion) -> mbs.Model`` (the model
+  rebuilt for ``mbs view`` from the base motion the result stores, without the files that drove
+  it), ``sensors(result, params, scenario, compiled) -> dict`` (time histories),
   ``summary(result, params, scenario) -> dict`` (key figures),
   ``plots(result, params, scenario, outdir) -> list[path]``, ``analytic(params) -> dict``
 - optional ``RULES``: name → :class:`mbs.base.parameters.Rule` (what the parameter is, the bound of

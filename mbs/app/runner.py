@@ -166,7 +166,8 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     parameters; fully resolved parameters pass through unchanged). The simulation uses the
     scenario's ``t_end`` [s] unless ``t_end`` is given, its ``dt_out``, ``method`` (unless
     ``method`` is given), ``rtol``, ``atol``, ``h`` and ``max_step``. The module's hooks
-    ``prepare(model, scenario, params)``, ``sensors(result, params, scenario, compiled)`` and
+    ``prepare(model, scenario, params)``, ``initial_state(compiled, params, scenario) -> (q0,
+    v0)``, ``sensors(result, params, scenario, compiled)`` and
     ``summary(result, params, scenario)`` are called when present. A ``checkpoint``
     (:class:`Checkpoint`) saves the samples of the simulation periodically while it runs, with
     the metadata below (no sensors).
@@ -195,6 +196,8 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     if checkpoint is not None:
         checkpoint.start(meta)
     hook = checkpoint if checkpoint is not None and checkpoint.active else None
+    if hasattr(module, "initial_state"):  # e.g. a static equilibrium to start from
+        kw["q0"], kw["v0"] = module.initial_state(compiled, params, scenario)
     result = simulate(compiled, t_end, progress=progress, on_samples=hook, **kw)
     result.meta.update(meta)
     if hasattr(module, "sensors"):

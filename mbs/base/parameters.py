@@ -9,8 +9,12 @@ The command line checks ``--set`` values by these rules (:mod:`mbs.app.usage`).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+import os
+from collections.abc import Callable, Mapping
 from typing import Any, NamedTuple
+
+from .errors import ModelError
 
 #: The unit of a flag parameter (0 or 1) in a model's ``PARAMETERS`` table.
 FLAG_UNIT = "1/0"
@@ -77,3 +81,53 @@ def is_flag(default: Any, unit: str) -> bool:
 def is_integer(default: Any, unit: str) -> bool:
     """Whether a parameter takes whole numbers: its default is an int (and it is no flag)."""
     return isinstance(default, int) and not is_flag(default, unit)
+
+
+def checked_parameters(model: str, table: Mapping[str, tuple], rules: Mapping[str, Rule],
+                       params: Mapping[str, Any]) -> dict:
+    """A model's parameters: the defaults of ``table`` (name → default, unit, meaning) updated
+    by ``params``, each converted and checked against ``rules`` (an int for integers and
+    flags, text for text parameters); a :class:`~mbs.base.errors.ModelError` naming the model,
+    the parameter and the rule it breaks otherwise (an unknown name lists the valid ones)."""
+    p = {k: v[0] for k, v in table.items()}
+    for k, v in params.items():
+        if k not in table:
+            raise ModelError(f"{model}: unknown parameter {k!r}. Valid parameters: "
+                             f"{list(table)}")
+        p[k] = v
+    for k, (default, unit, _) in table.items():
+        if isinstance(default, str):
+            if not isinstance(p[k], (str, os.PathLike)):
+                raise ModelError(f"{model}: parameter {k} must be text, got {p[k]!r}")
+            p[k] = str(p[k])
+            continue
+        p[k] = _checked_number(model, k, p[k], default, unit, rules.get(k))
+    return p
+
+
+def _checked_number(model: str, name: str, v: Any, default: Any, unit: str,
+                    rule: Rule | None) -> float | int:
+    if isinstance(v, bool):
+        v = int(v)
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        where = f" in {unit}" if has_unit(unit) else ""
+        raise ModelError(f"{model}: parameter {name} must be a number{where}, got {v!r}"
+                         ) from None
+    if not math.isfinite(x):
+        raise ModelError(f"{model}: parameter {name} must be finite, got {x}")
+    whole = is_integer(default, unit)
+    if is_flag(default, unit):
+        if x not in (0.0, 1.0):
+            raise ModelError(f"{model}: parameter {name} must be 0 or 1, got {v!r}")
+        return int(x)
+    if whole and not x.is_integer():
+        raise ModelError(f"{model}: parameter {name} must be an integer, got {v!r}")
+    if rule is not None and rule.model is not None and not rule.model.holds(x):
+        note = f" ({rule.note})" if rule.note else ""
+        kind = "an integer " if whole else ""
+        shown = f"{rule.model.text} {unit}" if has_unit(unit) else rule.model.text
+        raise ModelError(f"{model}: parameter {name} must be {kind}{shown}{note}, got "
+                         f"{int(x) if whole else x}")
+    return int(x) if whole else x

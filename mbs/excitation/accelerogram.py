@@ -46,11 +46,13 @@ References
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..base.errors import ModelError
 from ..core.motion import motion_reference, piecewise_linear_integrals
 from .record_files import (
     MAX_RECORD_BYTES,
@@ -69,6 +71,7 @@ __all__ = [
     "AccelerogramFormatError",
     "Accelerogram",
     "GroundMotion",
+    "read_record",
 ]
 
 #: The gravity constant of the seed paper, G = 9.81 m/s², used by the paper's cosine law.
@@ -508,6 +511,40 @@ class Accelerogram:
         t_first = float(self._t[0]) if i == 0 else crossing(i - 1, i)
         t_last = float(self._t[-1]) if j == a.size - 1 else crossing(j + 1, j)
         return t_first, t_last
+
+
+@functools.lru_cache(maxsize=8)
+def _read_cached(path: str, mtime_ns: int, size: int, units: str) -> Accelerogram:
+    """The record at ``path`` read once per version of the file (its modification time and
+    size are part of the key), so that a model that checks its record in ``build`` and uses it
+    in ``prepare`` parses it once. Accelerograms are immutable (scaling, shifting copy)."""
+    if path.lower().endswith(".at2"):
+        return Accelerogram.from_at2(path)
+    return Accelerogram.from_text(path, units=units)
+
+
+def read_record(path: str | Path, *, units: str = "m/s2", scale: float = 1.0,
+                start: float = 0.0, model: str = "record") -> Accelerogram:
+    """A model's accelerogram parameter: the PEER ``.AT2`` file (units from its header) or
+    two-column text file (time [s], acceleration in ``units``) at ``path``, scaled by ``scale``
+    and starting at ``start`` [s]. Errors are :class:`~mbs.base.errors.ModelError` prefixed
+    with ``model`` and naming the parameter (``record``, ``record_units``) and the file."""
+    if not str(path):
+        raise ModelError(f"{model}: parameter record: give the accelerogram file (.AT2 or "
+                         "two-column text), e.g. --set record=quake.AT2")
+    file = Path(str(path))
+    if not file.is_file():
+        raise ModelError(f"{model}: parameter record: no such file {str(file)!r}")
+    if str(units).lower() not in UNIT_FACTORS:
+        raise ModelError(f"{model}: parameter record_units must be one of "
+                         f"{list(UNIT_FACTORS)}, got {units!r}")
+    try:
+        st = file.stat()
+        rec = _read_cached(str(file.resolve()), st.st_mtime_ns, st.st_size, str(units).lower())
+    except (ValueError, OSError, UnicodeError) as exc:
+        raise ModelError(f"{model}: parameter record: {file} does not parse as an "
+                         f"accelerogram: {exc}") from None
+    return rec.scaled(float(scale)).shifted(float(start))
 
 
 # --------------------------------------------------------------------------------------------
