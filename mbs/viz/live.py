@@ -364,10 +364,10 @@ def serve_forever(
         except KeyboardInterrupt:
             return  # stopped while starting: serve() has stopped its server
         with live:
-            print(f"Viewer at {live.url}  (Ctrl-C to stop)", flush=True)
-            if open_browser:
-                webbrowser.open(live.url, new=2)
-            try:
+            try:  # from the URL on, Ctrl-C is the way to stop (also right after it prints)
+                print(f"Viewer at {live.url}  (Ctrl-C to stop)", flush=True)
+                if open_browser:
+                    webbrowser.open(live.url, new=2)
                 while live.running:
                     time.sleep(0.5)
             except KeyboardInterrupt:
