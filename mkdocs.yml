@@ -27,6 +27,7 @@ nav:
       - Beam finite elements: fem.md
       - Prescribed coordinates and ground motion: seismic.md
       - Wind power generator: wind_turbine.md
+      - NREL 5-MW reference turbine: nrel_5mw.md
       - Equilibrium, modes and labels: analysis.md
       - Turbine input files and geometry: io.md
       - Browser viewer: viewer.md

@@ -113,15 +113,16 @@ def table_modes(params: dict | None = None) -> dict:
 
 def tower_rna(params: dict | None = None) -> dict:
     """First fore–aft and side-to-side frequencies [Hz] of the tower carrying the whole
-    rotor–nacelle assembly as one rigid body on its top, fixed base, gravity on (the P-delta of
-    the assembly's 350 t through the tower's geometric stiffening from carried loads)."""
+    rotor–nacelle assembly as one rigid body on its top, fixed base, gravity on unless
+    ``gravity=0`` (the P-delta of the assembly's 350 t through the tower's geometric stiffening
+    from carried loads)."""
     p = check_params(params or {})
     main = elastodyn()
     blade = blade_beam(main, p["blade_flap_modes"], p["blade_edge_modes"], p["blade_elements"])
     top_mass, top_inertia = top_load(main, blade)
     tower = tower_beam(main, p["tower_modes"], p["tower_elements"], top_mass, top_inertia)
     g = main.gravity if main.gravity is not None else 9.80665
-    m = mbs.Model("nrel_5mw tower and RNA", gravity=(0.0, 0.0, -g))
+    m = mbs.Model("nrel_5mw tower and RNA", gravity=(0.0, 0.0, -g if p["gravity"] else 0.0))
     m.add_flexible_body("tower", damped_body("tower", tower, tower_damping(main, tower)),
                         orientation=R_TOWER)
     mass, com, inertia = rna_properties(main, blade)

@@ -11,6 +11,7 @@ import numpy as np
 
 from mbs.flex.fem import ModalBeam, SectionTable, beam_fe_from_sections, modal_reduction
 from mbs.flex.flexible import FlexibleBodyData, flexible_body_from_beam
+from mbs.flex.invariants import lumped_mass_properties
 from mbs.io import ElastoDynMain, read_elastodyn
 from mbs.turbine import TurbineGeometry
 
@@ -90,18 +91,6 @@ def _part(mass: float, com, inertia) -> tuple[float, np.ndarray, np.ndarray]:
     return float(mass), np.asarray(com, dtype=float), np.asarray(inertia, dtype=float)
 
 
-def nodal_mass(beam: ModalBeam) -> tuple[float, np.ndarray, np.ndarray]:
-    """Mass [kg], mass centre [m] and inertia about the mass centre [kg·m²] of a beam's
-    lumped nodes (body axes)."""
-    m = float(beam.masses.sum())
-    c = beam.masses @ beam.positions / m
-    d = beam.positions - c
-    J = beam.inertias.sum(axis=0) + np.einsum(
-        "k,kab->ab", beam.masses,
-        np.einsum("ki,ki->k", d, d)[:, None, None] * np.eye(3) - np.einsum("ka,kb->kab", d, d))
-    return m, c, J
-
-
 def combine(parts) -> tuple[float, np.ndarray, np.ndarray]:
     """Mass, mass centre and inertia about it of parts ``(m, c, J_c)`` in one frame."""
     m = sum(p[0] for p in parts)
@@ -130,7 +119,7 @@ def rna_properties(main: ElastoDynMain, blade: ModalBeam) -> tuple[float, np.nda
     parts.append(_part(main.hub_mass, hub.position, R @ (main.hub_inertia * disc) @ R.T))
     j_gen = main.generator_inertia * main.gearbox_ratio ** 2
     parts.append(_part(0.0, shaft.position, R @ (j_gen * disc) @ R.T))
-    mb, cb, Jb = nodal_mass(blade)
+    mb, cb, Jb = lumped_mass_properties(blade.masses, blade.positions, blade.inertias)
     for root in g.blade_root_frames(0.0):
         Rb = root.rotation
         parts.append(_part(mb, root.position + Rb @ cb, Rb @ Jb @ Rb.T))
