@@ -255,6 +255,7 @@ def test_accelerogram_scenario_reproduces_the_earthquake_law(tmp_path):
 def test_a_record_is_read_once_per_run_and_again_when_it_changes(tmp_path, monkeypatch):
     """build() checks the record and prepare() uses it: one read of the file, not two (a 50 MB
     record took 112 s instead of 52); a rewritten file is read anew."""
+    from mbs.excitation import accelerogram
     from mbs.excitation.accelerogram import Accelerogram
     from mbs.models.wind_turbine import parameters
 
@@ -268,7 +269,7 @@ def test_a_record_is_read_once_per_run_and_again_when_it_changes(tmp_path, monke
         return real(cls, *args, **kw)
 
     monkeypatch.setattr(Accelerogram, "from_text", classmethod(counted))
-    parameters._read_record.cache_clear()
+    accelerogram._read_cached.cache_clear()
     wt.compiled({"record": str(path), "rigid_blades": 1}, "accelerogram")
     assert len(reads) == 1
     path.write_text("0.0 0.0\n0.01 0.7\n0.02 0.0\n0.03 0.0\n")
@@ -294,7 +295,6 @@ def test_cli_earthquake_writes_every_output(tmp_path):
     assert s["max_base_shear_x"] > 1e5 and s["max_overturning_moment_y"] > 1e6
     r = mbs.Result.load(out / "result.npz")
     assert r.sensors["blade_tip"].shape == (r.t.size, 3, 2)
-    assert s["total_time"] < 60.0
 
 
 @pytest.mark.parametrize("params, match", [

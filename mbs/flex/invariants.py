@@ -12,7 +12,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..base.errors import ModelError
 
-__all__ = ["beam_stiffening_tensors", "compute_invariants", "node_load_stiffening",
+__all__ = ["beam_stiffening_tensors", "compute_invariants", "lumped_mass_properties",
+           "node_load_stiffening",
            "segment_geometric_stiffness"]
 
 
@@ -63,6 +64,21 @@ def segment_geometric_stiffness(positions: ArrayLike, phi: ArrayLike) -> NDArray
     dx = np.diff(s[:, 0])
     slope = np.diff(f[:, 1:3, :], axis=0) / dx[:, None, None]  # (N−1, 2, ne)
     return np.einsum("eci,ecj,e->eij", slope, slope, dx)
+
+
+def lumped_mass_properties(masses: ArrayLike, positions: ArrayLike, inertias: ArrayLike
+                           ) -> tuple[float, NDArray, NDArray]:
+    """Mass [kg], mass centre [m] and inertia about the mass centre [kg·m²] of lumped nodes
+    (masses (N,), positions (N, 3), rotary inertias (N, 3, 3) about the nodes; one frame)."""
+    mk = np.asarray(masses, dtype=float)
+    s = np.asarray(positions, dtype=float)
+    m = float(mk.sum())
+    c = mk @ s / m
+    d = s - c
+    J = np.asarray(inertias, dtype=float).sum(axis=0) + np.einsum(
+        "k,kab->ab", mk,
+        np.einsum("ki,ki->k", d, d)[:, None, None] * np.eye(3) - np.einsum("ka,kb->kab", d, d))
+    return m, c, J
 
 
 def node_load_stiffening(segment_stiffness: ArrayLike) -> NDArray:

@@ -10,6 +10,7 @@ import numpy as np
 
 from mbs.flex.fem import ModalBeam, beam_fe, beam_modes, modal_reduction, tube_section
 from mbs.flex.flexible import FlexibleBodyData, flexible_body_from_beam
+from mbs.flex.invariants import lumped_mass_properties
 
 from .parameters import R_TOWER, check_params, error
 
@@ -39,18 +40,6 @@ def blade_beam(params: dict) -> ModalBeam:
                       rhoJ=p["blade_rhoJ"], n_elements=p["blade_elements"], modes=modes)
 
 
-def _nodal_mass_properties(masses: np.ndarray, positions: np.ndarray,
-                           inertias: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-    """Mass [kg], mass centre [m] and inertia about the mass centre [kg·m²] of lumped nodes."""
-    m = float(masses.sum())
-    c = masses @ positions / m
-    d = positions - c
-    J = inertias.sum(axis=0) + np.einsum("k,kab->ab", masses,
-                                         np.einsum("ki,ki->k", d, d)[:, None, None] * np.eye(3)
-                                         - np.einsum("ka,kb->kab", d, d))
-    return m, c, J
-
-
 def rotor_properties(params: dict) -> dict:
     """Mass budget of the rotor (hub axes, at the hub centre, rotor angle 0).
 
@@ -62,7 +51,7 @@ def rotor_properties(params: dict) -> dict:
     p = check_params(params)
     n = p["blades"]
     beam = blade_beam(p)
-    m_b, c_b, J_bc = _nodal_mass_properties(beam.masses, beam.positions, beam.inertias)
+    m_b, c_b, J_bc = lumped_mass_properties(beam.masses, beam.positions, beam.inertias)
     J_tensor = np.zeros((3, 3))
     com_sum = np.zeros(3)
     for k in range(n):

@@ -3,10 +3,6 @@ accelerogram record."""
 
 from __future__ import annotations
 
-import functools
-import math
-from pathlib import Path
-
 import numpy as np
 
 import mbs
@@ -16,11 +12,9 @@ from mbs.base.parameters import (
     Rule,
     at_least,
     between,
-    has_unit,
-    is_flag,
-    is_integer,
+    checked_parameters,
 )
-from mbs.excitation.accelerogram import UNIT_FACTORS, Accelerogram
+from mbs.excitation.accelerogram import read_record
 
 #: The paper's gravity constant G [m/s²] of the earthquake law 0.2·G·π·cos(π t).
 G_PAPER = 9.81
@@ -194,49 +188,10 @@ def error(message: str) -> mbs.ModelError:
     return mbs.ModelError(f"wind_turbine: {message}")
 
 
-def _checked_number(name: str, v, default, unit: str) -> float | int:
-    """The value ``v`` of the numeric parameter ``name``, converted (an int for integers and
-    flags) and checked against ``RULES[name]``; ModelError naming the parameter and the rule."""
-    if isinstance(v, bool):
-        v = int(v)
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        where = f" in {unit}" if has_unit(unit) else ""
-        raise error(f"parameter {name} must be a number{where}, got {v!r}") from None
-    if not math.isfinite(x):
-        raise error(f"parameter {name} must be finite, got {x}")
-    rule = RULES[name]
-    note = f" ({rule.note})" if rule.note else ""
-    whole = is_integer(default, unit)
-    if is_flag(default, unit):
-        if x not in (0.0, 1.0):
-            raise error(f"parameter {name} must be 0 or 1, got {v!r}")
-        return int(x)
-    if whole and not x.is_integer():
-        raise error(f"parameter {name} must be an integer, got {v!r}")
-    if rule.model is not None and not rule.model.holds(x):
-        kind = "an integer " if whole else ""
-        shown = f"{rule.model.text} {unit}" if has_unit(unit) else rule.model.text
-        raise error(f"parameter {name} must be {kind}{shown}{note}, got {int(x) if whole else x}")
-    return int(x) if whole else x
-
-
 def check_params(params: dict) -> dict:
     """Defaults updated by ``params``, each value converted and checked (ModelError naming the
     parameter and the rule)."""
-    p = {k: v[0] for k, v in PARAMETERS.items()}
-    for k, v in params.items():
-        if k not in PARAMETERS:
-            raise error(f"unknown parameter {k!r}. Valid parameters: {list(PARAMETERS)}")
-        p[k] = v
-    for k, (default, unit, _) in PARAMETERS.items():
-        if isinstance(default, str):
-            if not isinstance(p[k], (str, Path)):
-                raise error(f"parameter {k} must be text, got {p[k]!r}")
-            p[k] = str(p[k])
-            continue
-        p[k] = _checked_number(k, p[k], default, unit)
+    p = checked_parameters("wind_turbine", PARAMETERS, RULES, params)
     if p["blades"] > MAX_BLADES:
         raise error(f"parameter blades must be at most MAX_BLADES = {MAX_BLADES} (a wind turbine "
                     f"has 1 to 3 blades, a multi-blade windmill about 12), got {p['blades']}; "
@@ -260,35 +215,11 @@ def check_params(params: dict) -> dict:
     return p
 
 
-@functools.lru_cache(maxsize=4)
-def _read_record(path: str, mtime_ns: int, size: int, units: str) -> Accelerogram:
-    """The record at ``path`` as read once per version of the file (its modification time and
-    size are part of the key): ``build`` checks the record and ``prepare`` uses it, from one
-    read. Accelerograms are immutable (scaling and shifting make new ones)."""
-    if path.lower().endswith(".at2"):
-        return Accelerogram.from_at2(path)
-    return Accelerogram.from_text(path, units=units)
-
-
 def load_record(params: dict):
     """The accelerogram of parameter ``record`` (``mbs.excitation.accelerogram.Accelerogram``),
     scaled by ``record_scale`` and starting at ``quake_start``: a PEER ``.AT2`` file (units from
-    its header) or a two-column text file (time [s], acceleration [``record_units``])."""
-    path = Path(str(params["record"]))
-    if not str(params["record"]):
-        raise error("parameter record: give the accelerogram file (.AT2 or two-column text) "
-                    "for the accelerogram scenario, e.g. --set record=quake.AT2")
-    if not path.is_file():
-        raise error(f"parameter record: no such file {str(path)!r}")
-    units = str(params.get("record_units", "m/s2"))
-    if units.lower() not in UNIT_FACTORS:
-        raise error(f"parameter record_units must be one of {list(UNIT_FACTORS)}, got "
-                    f"{units!r}")
-    try:
-        rec = _read_record(str(path.resolve()), path.stat().st_mtime_ns, path.stat().st_size,
-                           units.lower())
-    except (ValueError, OSError, UnicodeError) as exc:
-        raise error(f"parameter record: {path} does not parse as an accelerogram: "
-                    f"{exc}") from None
-    scale = float(params.get("record_scale", 1.0))
-    return rec.scaled(scale).shifted(float(params.get("quake_start", 0.0)))
+    its header) or a two-column text file (time [s], acceleration [``record_units``]); read once
+    per version of the file (:func:`mbs.excitation.accelerogram.read_record`)."""
+    return read_record(str(params["record"]), units=str(params.get("record_units", "m/s2")),
+                       scale=float(params.get("record_scale", 1.0)),
+                       start=float(params.get("quake_start", 0.0)), model="wind_turbine")
