@@ -4,6 +4,7 @@ result. ``mbs run``, every case of a sweep and the models' own scripts go throug
 
 from __future__ import annotations
 
+import inspect
 import os
 import sys
 import time
@@ -14,7 +15,7 @@ from types import ModuleType
 import numpy as np
 
 from ..base.files import output_directory_problem
-from ..core.compiled import CompiledModel
+from ..core.compiled import CompiledModel, recompile
 from ..solve.result import Result
 from ..solve.simulate import simulate
 from .registry import model_label, model_source, resolve_parameters
@@ -26,6 +27,9 @@ INTERRUPTED = 1
 PARTIAL_FILE = "result.partial.npz"
 #: The files by which a directory is known as the output of a run, which a new run may replace.
 RUN_MARKERS = ("summary.json", "result.npz", PARTIAL_FILE)
+#: The simulation settings a scenario may give (besides ``t_end``), and that its ``"sweep"``
+#: entry may override for the runs of a parameter sweep (see :func:`simulation_settings`).
+SETTINGS = ("dt_out", "method", "rtol", "atol", "h", "max_step", "chunks")
 #: A checkpoint waits at least this many times as long as its last save took [-], so that
 #: saving the samples of a long run takes at most about 1/10 of its time.
 CHECKPOINT_COST_RATIO = 10.0
@@ -157,20 +161,60 @@ def end_time(module: ModuleType, scenario: str, t_end: float | None) -> float:
     return t
 
 
+def simulation_settings(module: ModuleType, scenario: str, sweep: bool = False) -> dict:
+    """The keyword arguments of :func:`mbs.simulate` for a run of ``scenario``: its ``dt_out``
+    [s], ``method`` (default "dopri5"), and ``rtol``, ``atol``, ``h`` [s], ``max_step`` [s],
+    ``chunks``
+    when it gives them. With ``sweep`` the scenario's ``"sweep"`` entry, when there is one (a
+    dict of the same keys), overrides them: the accuracy and the output sampling that the
+    figures of a parameter sweep need (e.g. a looser ``rtol`` and a sparser ``dt_out`` than a
+    run that is looked at). An unknown key in that entry raises ``ValueError`` naming it."""
+    sc = module.SCENARIOS[scenario]
+    kw = {"dt_out": sc.get("dt_out"), "method": sc.get("method", "dopri5")}
+    kw.update({k: sc[k] for k in SETTINGS[2:] if k in sc})
+    if sweep and sc.get("sweep") is not None:
+        extra = sc["sweep"]
+        unknown = sorted(set(extra) - set(SETTINGS))
+        if unknown:
+            raise ValueError(f"scenario {scenario!r}: unknown sweep settings {unknown}. "
+                             f"Valid settings: {list(SETTINGS)}")
+        kw.update(extra)
+    return kw
+
+
+def _takes_visuals(module: ModuleType) -> bool:
+    """Whether the model's ``build`` takes the keyword ``visuals`` (False: build no visuals)."""
+    try:
+        return "visuals" in inspect.signature(module.build).parameters
+    except (TypeError, ValueError):  # a builtin or a callable without a signature
+        return False
+
+
 def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: float | None = None,
                  progress: bool | None = False, method: str | None = None,
-                 checkpoint: Checkpoint | None = None) -> tuple[CompiledModel, Result, dict]:
+                 checkpoint: Checkpoint | None = None, settings: Mapping | None = None,
+                 visuals: bool = True,
+                 previous: CompiledModel | None = None) -> tuple[CompiledModel, Result, dict]:
     """Build, prepare, compile and simulate one scenario of a model module; summarize it.
 
     ``params`` are parameter overrides (resolved over the defaults and the scenario's own
     parameters; fully resolved parameters pass through unchanged). The simulation uses the
-    scenario's ``t_end`` [s] unless ``t_end`` is given, its ``dt_out``, ``method`` (unless
-    ``method`` is given), ``rtol``, ``atol``, ``h`` and ``max_step``. The module's hooks
+    scenario's ``t_end`` [s] unless ``t_end`` is given, and its settings
+    (:func:`simulation_settings`: ``dt_out``, ``method``, ``rtol``, ``atol``, ``h``,
+    ``max_step``), each overridden by ``settings`` (a dict of those keys, e.g.
+    ``simulation_settings(module, scenario, sweep=True)``) and then ``method`` when given.
+    The module's hooks
     ``prepare(model, scenario, params)``, ``initial_state(compiled, params, scenario) -> (q0,
     v0)``, ``sensors(result, params, scenario, compiled)`` and
     ``summary(result, params, scenario)`` are called when present. A ``checkpoint``
     (:class:`Checkpoint`) saves the samples of the simulation periodically while it runs, with
     the metadata below (no sensors).
+
+    ``visuals=False`` builds the model without its visual geometry when the model's ``build``
+    takes the keyword ``visuals`` (a run that is not looked at, e.g. a sweep's case; the
+    results are the same). ``previous``, a compiled model of an earlier run of the same model
+    in this process, lets the new one reuse its compiled entry points when the arrays have the
+    same layout (:func:`mbs.core.compiled.recompile`; the results are the same).
 
     Returns ``(compiled, result, figures)``: the compiled model, the :class:`mbs.Result` (its
     ``meta`` holds the model's short name ``model``, how it was loaded ``model_source`` (what
@@ -180,17 +224,24 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     interrupted: status :data:`INTERRUPTED`, when what is left of the run should end soon).
     """
     scenario = scenario_name(module, scenario)
-    sc = module.SCENARIOS[scenario]
     params = resolve_parameters(module, dict(params), scenario)
     t_end = end_time(module, scenario, t_end)
-    model = module.build(**params)
+    kw = simulation_settings(module, scenario)
+    if settings:
+        unknown = sorted(set(settings) - set(SETTINGS))
+        if unknown:
+            raise ValueError(f"unknown simulation settings {unknown}. "
+                             f"Valid settings: {list(SETTINGS)}")
+        kw.update(settings)
+    if method:
+        kw["method"] = method
+    if visuals or not _takes_visuals(module):
+        model = module.build(**params)
+    else:
+        model = module.build(**params, visuals=False)
     if hasattr(module, "prepare"):
         module.prepare(model, scenario, params)
-    compiled = model.compile()
-    kw = {"dt_out": sc.get("dt_out"), "method": method or sc.get("method", "dopri5")}
-    for key in ("rtol", "atol", "h", "max_step"):
-        if key in sc:
-            kw[key] = sc[key]
+    compiled = model.compile() if previous is None else recompile(previous, model)
     meta = {"model": model_label(module), "model_source": model_source(module),
             "scenario": scenario, "params": params}
     if checkpoint is not None:

@@ -2,6 +2,7 @@
 
     mbs sweep MODEL --grid KEY=START:STOP:N [--grid KEY=v1,v2,...] [--scenario NAME]
               [--t-end T] [--workers N] [--scheduler ADDRESS] [--out DIR] [--figure NAME]
+              [--accuracy sweep|scenario]
 
 The grid is full factorial (the last key varies fastest). Every case has a stable id, a hash of
 the model, the scenario, the resolved parameters and the end time, so that a sweep interrupted
@@ -10,34 +11,46 @@ part-way resumes where it stopped: the finished cases are appended, one JSON lin
 are not there. One sweep at a time runs in a ``DIR``: it holds the lock file
 ``DIR/sweep.lock`` (its process id) while it runs, and a second one is refused at once. At the
 end ``DIR/sweep.csv`` holds one row per case (in case order) and ``DIR/sweep.png`` a map of one
-key figure over the grid.
+key figure over the grid (:mod:`mbs.app.sweep_table`).
 
-Cases run locally in a :class:`concurrent.futures.ProcessPoolExecutor` (spawn start method;
-the numba kernels are loaded from their on-disk cache, so workers start in a few seconds; they
-end when the sweep's process does, see :mod:`mbs.app.workers`), or on a ``dask.distributed``
-cluster given by its scheduler address or a ``distributed.Client``. A case that raises, or
-whose simulation fails, is recorded with its error message; it never stops the sweep.
+A sweep streams: the cases are made as they are handed out, a record is written to the cases
+file as it arrives and is not kept, and the table and the map are written from the cases file
+at the end, so that its memory does not grow with the number of cases (beyond about a hundred
+bytes a case for its id). :func:`run_sweep` is that; :func:`sweep` also returns all records.
 
-Every case goes through :func:`mbs.app.runner.run_scenario`, the path from a scenario to a
-simulated result that ``mbs run`` takes too (importable from here as well). The map plots the
-figure that the model's ``SUMMARY_KEYS`` names (see :mod:`mbs.app.registry`).
+Accuracy: each case runs with the settings of the scenario's ``"sweep"`` entry, when it has
+one (``accuracy="sweep"``, the default: e.g. a looser ``rtol`` and a sparser ``dt_out``, what
+the figures of a sweep need; see :func:`mbs.app.runner.simulation_settings`), or with the
+scenario's own (``accuracy="scenario"``: what ``mbs run`` computes). The case id does not hash
+the accuracy: a directory resumed with the other one mixes the two.
+
+Cases run locally in a :class:`concurrent.futures.ProcessPoolExecutor` (spawn start method,
+kept for the next sweep of the process and ended with it, see :mod:`mbs.app.workers`), or on a
+``dask.distributed`` cluster given by its scheduler address or a ``distributed.Client``, in
+batches of a few cases, a bounded number in flight. Every case goes through :func:`run_case`
+and :func:`mbs.app.runner.run_scenario`, the path from a scenario to a simulated result that
+``mbs run`` takes too (importable from here as well). A process, worker or not, builds the
+case's model without its visuals and compiles it reusing what it found for the previous case
+of the same model and scenario (:func:`mbs.core.compiled.recompile`: the compiled entry
+points when the arrays have the same layout), so that a case of a small model costs little
+more than its integration; the results are those of a case run on its own. A case that raises,
+or whose simulation fails, is recorded with its error message; it never stops the sweep. The
+map plots the figure that the model's ``SUMMARY_KEYS`` names (see :mod:`mbs.app.registry`).
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import hashlib
-import io
 import itertools
 import json
 import math
 import os
 import sys
 import time
-from collections.abc import Mapping, Sequence
-from concurrent.futures import as_completed
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
 
@@ -47,7 +60,6 @@ from ..base.files import (
     DirectoryLock,
     DirectoryLockedError,
     output_directory_problem,
-    write_atomic,
 )
 from .registry import (
     MODEL_PACKAGE,
@@ -58,9 +70,37 @@ from .registry import (
     resolve_parameters,
     summary_keys,
 )
-from .runner import end_time, run_scenario, scenario_name
+from .runner import end_time, run_scenario, scenario_name, simulation_settings
+from .sweep_table import (
+    RESERVED,
+    STATUS_ERROR,
+    STATUS_FAILED,
+    STATUS_INTERRUPTED,
+    STATUS_OK,
+    CasesLog,
+    FigureNames,
+    Progress,
+    columns_of,
+    figure_names,
+    have_matplotlib,
+    map_axes,
+    map_point,
+    pick_figure,
+    plot_map,
+    plot_sweep,
+    stored_offsets,
+    table_columns,
+    write_rows,
+    write_table,
+)
 from .usage import EXIT_FAILED, UsageError, parse_value
-from .workers import process_pool
+from .workers import stream_dask, stream_pool
+
+__all__ = ["ACCURACIES", "CASES_FILE", "LOCK_FILE", "MAX_CASES", "PLOT_FILE", "STATUS_ERROR",
+           "STATUS_FAILED", "STATUS_INTERRUPTED", "STATUS_OK", "TABLE_FILE", "SweepReport",
+           "add_sweep_parser", "case_id", "cases", "cmd_sweep", "figure_names", "parse_grid",
+           "plot_sweep", "run_case", "run_cases", "run_scenario", "run_sweep", "sweep",
+           "table_columns", "write_table"]
 
 #: The file of finished cases (one JSON record per line) inside a sweep's output directory.
 CASES_FILE = "cases.jsonl"
@@ -70,16 +110,13 @@ TABLE_FILE = "sweep.csv"
 PLOT_FILE = "sweep.png"
 #: The lock file of a running sweep (its process id): one sweep at a time in a directory.
 LOCK_FILE = "sweep.lock"
-
-#: Case status values: the end was reached; the simulation stopped early (non-finite state,
-#: singular mass matrix, too many steps); it was interrupted (never stored, so it runs again on
-#: resume); building, preparing, simulating or summarizing raised.
-STATUS_OK, STATUS_FAILED, STATUS_INTERRUPTED, STATUS_ERROR = "ok", "failed", "interrupted", "error"
-
-# Record keys written by run_case besides the parameters and the model's figures.
-_HEAD_KEYS = ("id", "model", "scenario", "t_end")
-_OUTCOME_KEYS = ("status", "message", "wall_time", "steps")
-_RESERVED = frozenset(_HEAD_KEYS + _OUTCOME_KEYS + ("case",))
+#: The accuracy of a sweep's cases: the scenario's ``"sweep"`` settings, or its own.
+ACCURACIES = ("sweep", "scenario")
+#: The most cases in a batch handed to a worker (fewer when the sweep is small: about eight
+#: batches per worker); the cases of a batch whose worker dies are all retried on resume.
+MAX_BATCH = 16
+#: The most failed cases a :class:`SweepReport` lists.
+MAX_LISTED = 20
 
 
 # ------------------------------------------------------------------------------------------
@@ -210,6 +247,20 @@ def cases(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     module = _module(model)
     scenario = scenario_name(module, scenario)
     t_end = end_time(module, scenario, t_end)
+    out = []
+    seen = set()
+    for case in _iter_cases(module, grid, scenario, t_end):
+        if case["id"] in seen:
+            raise ValueError(f"grid gives the case {case['params']} more than once")
+        seen.add(case["id"])
+        out.append(case)
+    return out
+
+
+def _iter_cases(module: ModuleType, grid: Mapping[str, Sequence], scenario: str,
+                t_end: float) -> Iterator[dict]:
+    """The cases of :func:`cases` one at a time (the grid checked before the first), without
+    the check that no two are the same."""
     keys = list(grid)
     columns = []
     for key in keys:
@@ -225,18 +276,17 @@ def cases(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     if size > MAX_CASES:
         raise ValueError(f"the grid has {size} cases, more than the {MAX_CASES} a sweep takes "
                          "(mbs.app.sweep.MAX_CASES); split the study")
-    out = []
-    seen = set()
+    return _generate(module, keys, columns, scenario, t_end)
+
+
+def _generate(module: ModuleType, keys: list, columns: list, scenario: str,
+              t_end: float) -> Iterator[dict]:
+    id_name, source = _id_name(module), model_source(module)
     for index, combo in enumerate(itertools.product(*columns)):
         params = dict(zip(keys, combo, strict=True))
         resolved = resolve_parameters(module, params, scenario)
-        cid = case_id(_id_name(module), scenario, resolved, t_end)
-        if cid in seen:
-            raise ValueError(f"grid gives the case {params} more than once")
-        seen.add(cid)
-        out.append({"index": index, "id": cid, "model": model_source(module),
-                    "scenario": scenario, "t_end": t_end, "params": params})
-    return out
+        yield {"index": index, "id": case_id(id_name, scenario, resolved, t_end),
+               "model": source, "scenario": scenario, "t_end": t_end, "params": params}
 
 
 # ------------------------------------------------------------------------------------------
@@ -259,9 +309,25 @@ def _scalar_figures(figures: Mapping, taken: set) -> dict:
     return out
 
 
+#: The compiled model of the last case of each (model, scenario) run in this process, which
+#: the next one reuses (:func:`mbs.core.compiled.recompile`); at most ``_REMEMBERED`` kept.
+_PREVIOUS: dict = {}
+_REMEMBERED = 8
+
+
+def _check_accuracy(accuracy: str) -> None:
+    if accuracy not in ACCURACIES:
+        raise ValueError(f"Invalid accuracy {accuracy!r}. Valid accuracies: {list(ACCURACIES)}")
+
+
 def run_case(model_name: str, scenario: str | None, params: Mapping,
-             t_end: float | None = None) -> dict:
+             t_end: float | None = None, accuracy: str = "scenario") -> dict:
     """Run one case and return its flat record; never raises for a failing case.
+
+    ``accuracy`` "scenario" simulates with the scenario's own settings (what ``mbs run``
+    computes), "sweep" with those of its ``"sweep"`` entry (see :mod:`mbs.app.sweep`). The
+    model is built without visuals and compiled reusing what the previous case of the same
+    model and scenario found in this process; the figures are those of a run on its own.
 
     The record holds ``id``, ``model``, ``scenario``, ``t_end`` [s], the parameters of
     ``params`` (one key each), ``status`` ("ok", "failed" when the simulation stopped early,
@@ -275,18 +341,27 @@ def run_case(model_name: str, scenario: str | None, params: Mapping,
     outcome = {"status": STATUS_ERROR, "message": "", "wall_time": 0.0, "steps": 0}
     figures = {}
     try:
+        _check_accuracy(accuracy)
         module = load_model(model_name)
         scenario = scenario_name(module, scenario)
         t_end = end_time(module, scenario, t_end)
         resolved = resolve_parameters(module, params, scenario)
+        source = model_source(module)
         record.update(id=case_id(_id_name(module), scenario, resolved, t_end),
-                      model=model_source(module), scenario=scenario, t_end=t_end)
-        _, result, summary = run_scenario(module, scenario, params, t_end, progress=False)
+                      model=source, scenario=scenario, t_end=t_end)
+        settings = simulation_settings(module, scenario, sweep=accuracy == "sweep")
+        key = (source, scenario)
+        compiled, result, summary = run_scenario(module, scenario, params, t_end,
+                                                 progress=False, settings=settings,
+                                                 visuals=False, previous=_PREVIOUS.pop(key, None))
+        _PREVIOUS[key] = compiled
+        while len(_PREVIOUS) > _REMEMBERED:
+            _PREVIOUS.pop(next(iter(_PREVIOUS)))
         outcome["status"] = {0: STATUS_OK, 1: STATUS_INTERRUPTED}.get(result.status,
                                                                       STATUS_FAILED)
         outcome["message"] = str(result.message)
         outcome["steps"] = int(result.nsteps)
-        figures = _scalar_figures(summary, set(record) | _RESERVED)
+        figures = _scalar_figures(summary, set(record) | RESERVED)
     except Exception as exc:  # a failing case is data, not the end of the sweep
         outcome["status"] = STATUS_ERROR
         outcome["message"] = f"{type(exc).__name__}: {exc}"
@@ -294,69 +369,15 @@ def run_case(model_name: str, scenario: str | None, params: Mapping,
     return {**record, **outcome, **figures}
 
 
+def run_cases(batch: Sequence[tuple], accuracy: str = "scenario") -> list[dict]:
+    """Run the cases of ``batch`` (tuples ``(model, scenario, params, t_end)``, the arguments
+    of :func:`run_case`) one after another in this process; their records, in order. The task
+    that a sweep hands to a worker process or a dask worker."""
+    return [run_case(*case, accuracy=accuracy) for case in batch]
+
+
 # ------------------------------------------------------------------------------------------
 # the sweep
-
-
-def _read_cases_file(path: Path) -> dict[str, dict]:
-    """Records of a cases file by id; a last line cut short by an interruption is skipped."""
-    done: dict[str, dict] = {}
-    if not path.exists():
-        return done
-    with open(path, encoding="utf-8") as f:
-        for line in f:
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                rec = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(rec, dict) and rec.get("id") and rec.get("status") != STATUS_INTERRUPTED:
-                done.setdefault(rec["id"], rec)
-    return done
-
-
-class _CasesLog:
-    """Appends records to the cases file, one flushed and synced line each."""
-
-    def __init__(self, path: Path):
-        path.parent.mkdir(parents=True, exist_ok=True)
-        ends_cleanly = True
-        if path.exists() and path.stat().st_size > 0:
-            with open(path, "rb") as f:
-                f.seek(-1, os.SEEK_END)
-                ends_cleanly = f.read(1) == b"\n"
-        self.f = open(path, "a", encoding="utf-8")
-        if not ends_cleanly:
-            self.f.write("\n")
-
-    def write(self, record: dict) -> None:
-        self.f.write(json.dumps(record, separators=(",", ":")) + "\n")
-        self.f.flush()
-        os.fsync(self.f.fileno())
-
-    def close(self) -> None:
-        self.f.close()
-
-
-class _Progress:
-    """Progress lines on stderr ("12/64 cases done"), at most one a second, and the last."""
-
-    def __init__(self, enabled: bool, total: int, done: int):
-        self.enabled, self.total, self.done, self.failed = enabled, total, done, 0
-        self.last = 0.0
-
-    def update(self, record: dict | None) -> None:
-        if record is not None:
-            self.done += 1
-            self.failed += record.get("status") != STATUS_OK
-        now = time.perf_counter()
-        if self.enabled and (now - self.last >= 1.0 or self.done == self.total):
-            extra = f" ({self.failed} failed)" if self.failed else ""
-            sys.stderr.write(f"[mbs] sweep: {self.done}/{self.total} cases done{extra}\n")
-            sys.stderr.flush()
-            self.last = now
 
 
 def _lost(case: dict, exc: BaseException | None) -> dict:
@@ -372,65 +393,6 @@ def _lost(case: dict, exc: BaseException | None) -> dict:
             "wall_time": 0.0, "steps": 0, "_lost": True}
 
 
-def _run_pool(pending: list[dict], workers: int, finish) -> None:
-    ex = process_pool(workers)  # its workers end when this process does, even by kill -9
-    futures: dict = {}
-    broken: BaseException | None = None
-    try:
-        for c in pending:
-            try:
-                futures[ex.submit(run_case, c["model"], c["scenario"], c["params"],
-                                  c["t_end"])] = c
-            except BrokenProcessPool as exc:
-                broken = exc
-                break
-        for fut in as_completed(futures):
-            try:
-                rec = fut.result()
-            except Exception as exc:  # a worker process died or a result did not pickle
-                broken = broken or exc
-                rec = _lost(futures[fut], exc)
-            finish(futures[fut], rec)
-    except BaseException:
-        ex.shutdown(wait=False, cancel_futures=True)
-        raise
-    ex.shutdown(wait=True)
-    submitted = {id(c) for c in futures.values()}
-    for c in pending:
-        if id(c) not in submitted:
-            finish(c, _lost(c, broken))
-
-
-def _run_dask(pending: list[dict], scheduler, finish) -> None:
-    try:  # dask is an optional dependency
-        from distributed import Client
-        from distributed import as_completed as dask_completed
-    except ImportError:
-        raise ImportError("a dask scheduler needs dask.distributed: "
-                          "pip install 'mbs[dask]'") from None
-    own = not isinstance(scheduler, Client)
-    client = Client(scheduler) if own else scheduler
-    futures = {}
-    try:
-        for c in pending:
-            fut = client.submit(run_case, c["model"], c["scenario"], c["params"], c["t_end"],
-                                pure=False)
-            futures[fut] = c
-        for fut in dask_completed(list(futures)):
-            try:
-                rec = fut.result()
-            except Exception as exc:  # a worker was lost too often, or the task failed
-                rec = _lost(futures[fut], exc)
-            finish(futures[fut], rec)
-            fut.release()
-    except BaseException:
-        client.cancel(list(futures))
-        raise
-    finally:
-        if own:
-            client.close()
-
-
 def _default_workers() -> int:
     try:
         return len(os.sched_getaffinity(0))
@@ -438,23 +400,250 @@ def _default_workers() -> int:
         return os.cpu_count() or 1
 
 
+def _batches(pending: Iterator[dict], size: int, accuracy: str) -> Iterator[tuple]:
+    """Tasks of :func:`run_cases`: ``(cases, (arguments, accuracy))`` of up to ``size`` cases."""
+    while True:
+        batch = list(itertools.islice(pending, size))
+        if not batch:
+            return
+        args = [(c["model"], c["scenario"], c["params"], c["t_end"]) for c in batch]
+        yield batch, (args, accuracy)
+
+
+def _batch_size(n_pending: int, slots: int) -> int:
+    return max(1, min(MAX_BATCH, math.ceil(n_pending / (8 * max(1, slots)))))
+
+
+@dataclass
+class SweepReport:
+    """What a sweep did: ``n_cases``, ``n_ok`` (cases with status "ok"), ``n_resumed`` (found
+    in the cases file), ``n_lost`` (whose worker did not return: not stored, run again on
+    resume), ``failures`` (the records of the first :data:`MAX_LISTED` cases that are not ok,
+    in case order with an output directory, else in the order they came), ``figure`` (the
+    figure mapped, or None) and ``out`` (the output directory, or None). :meth:`records`
+    reads all records back in case order."""
+
+    n_cases: int
+    n_ok: int = 0
+    n_resumed: int = 0
+    n_lost: int = 0
+    failures: list = field(default_factory=list)
+    figure: str | None = None
+    out: Path | None = None
+    _index: dict = field(default_factory=dict, repr=False)
+    _stored: dict = field(default_factory=dict, repr=False)
+    _lost: dict = field(default_factory=dict, repr=False)
+
+    def records(self) -> Iterator[dict]:
+        """All records in case order, read one at a time from the cases file (and, for cases
+        whose worker did not return, from memory); needs an output directory."""
+        if self.out is None:
+            raise ValueError("the sweep had no output directory: its records were not kept")
+        path = self.out / CASES_FILE
+        with open(path, "rb") if self._stored else _NoFile() as f:
+            for cid in self._index:
+                if cid in self._stored:
+                    f.seek(self._stored[cid])
+                    yield json.loads(f.readline())
+                else:
+                    yield self._lost[cid]
+
+
+class _NoFile:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+
+def _index_cases(module: ModuleType, grid: Mapping[str, Sequence], scenario: str,
+                 t_end: float) -> dict[str, int]:
+    """Case id → case number, in case order; ``ValueError`` as :func:`cases` raises."""
+    index: dict[str, int] = {}
+    for case in _iter_cases(module, grid, scenario, t_end):
+        if case["id"] in index:
+            raise ValueError(f"grid gives the case {case['params']} more than once")
+        index[case["id"]] = case["index"]
+    return index
+
+
+def run_sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str | None = None,
+              t_end: float | None = None, workers: int | None = None, scheduler=None,
+              out: str | os.PathLike | None = None, progress: bool = True,
+              figure: str | None = None, accuracy: str = "sweep",
+              on_record: Callable[[dict], None] | None = None) -> SweepReport:
+    """Run ``scenario`` of ``model`` for every case of ``grid`` (see :func:`cases`), streaming:
+    each record goes to ``out/cases.jsonl`` and to ``on_record(record)`` as it arrives, and is
+    not kept; returns a :class:`SweepReport`. The arguments are those of :func:`sweep`."""
+    module = _module(model)
+    scenario = scenario_name(module, scenario)
+    t_end = end_time(module, scenario, t_end)
+    _check_accuracy(accuracy)
+    if workers is not None and workers < 0:
+        raise ValueError(f"workers must be ≥ 0, got {workers}")
+    simulation_settings(module, scenario, sweep=True)  # an unknown setting: before any case
+    index = _index_cases(module, grid, scenario, t_end)
+    report = SweepReport(n_cases=len(index), out=None if out is None else Path(out),
+                         _index=index)
+    if out is None:
+        _run(module, grid, scenario, t_end, workers, scheduler, progress, accuracy, on_record,
+             report)
+        return report
+    with DirectoryLock(out, LOCK_FILE):
+        _run(module, grid, scenario, t_end, workers, scheduler, progress, accuracy, on_record,
+             report)
+        _write_outputs(module, grid, scenario, figure, progress, report)
+    return report
+
+
+def _run(module: ModuleType, grid: Mapping[str, Sequence], scenario: str, t_end: float,
+         workers: int | None, scheduler, progress: bool, accuracy: str, on_record,
+         report: SweepReport) -> None:
+    """Run the cases not in the cases file; fill ``report``."""
+    outdir = report.out
+    if outdir is not None:
+        report._stored = stored_offsets(outdir / CASES_FILE, report._index)
+    stored, lost = report._stored, report._lost
+    report.n_resumed = len(stored)
+    n_pending = report.n_cases - report.n_resumed
+    if progress and report.n_resumed:
+        sys.stderr.write(f"[mbs] sweep: resuming, {report.n_resumed} of {report.n_cases} cases "
+                         f"already in {outdir / CASES_FILE}\n")
+    pending = (c for c in _iter_cases(module, grid, scenario, t_end) if c["id"] not in stored)
+    bar = Progress(progress, report.n_cases, report.n_resumed)
+    log = CasesLog(outdir / CASES_FILE) if outdir is not None and n_pending else None
+
+    def finish(case: dict, rec: dict) -> None:
+        rec["id"] = case["id"]
+        if rec.pop("_lost", False) or rec.get("status") == STATUS_INTERRUPTED:
+            report.n_lost += 1
+            lost[case["id"]] = rec
+        elif log is not None:
+            stored[case["id"]] = log.write(rec)
+        if outdir is None:
+            report.n_ok += rec.get("status") == STATUS_OK
+            if rec.get("status") != STATUS_OK and len(report.failures) < MAX_LISTED:
+                report.failures.append(rec)
+        if on_record is not None:
+            on_record(rec)
+        bar.update(rec)
+
+    def on_result(batch, records, exc) -> None:
+        if exc is not None:
+            records = [_lost(c, exc) for c in batch]
+        for c, rec in zip(batch, records, strict=True):
+            finish(c, rec)
+
+    try:
+        if not n_pending:
+            bar.update(None)
+        elif scheduler is not None:
+            _run_dask(pending, scheduler, accuracy, n_pending, on_result)
+        elif workers == 0:
+            for c in pending:
+                finish(c, run_case(c["model"], c["scenario"], c["params"], c["t_end"],
+                                   accuracy))
+        else:
+            n = min(workers or _default_workers(), n_pending)
+            stream_pool(run_cases, _batches(pending, _batch_size(n_pending, n), accuracy), n,
+                        on_result)
+    finally:
+        if log is not None:
+            log.close()
+    if report.n_lost and progress:
+        sys.stderr.write(f"[mbs] sweep: {report.n_lost} cases did not complete; run the sweep "
+                         f"again with the same output directory to retry them\n")
+
+
+def _run_dask(pending: Iterator[dict], scheduler, accuracy: str, n_pending: int,
+              on_result) -> None:
+    try:  # dask is an optional dependency
+        from distributed import Client
+    except ImportError:
+        raise ImportError("a dask scheduler needs dask.distributed: "
+                          "pip install 'mbs[dask]'") from None
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    try:
+        slots = sum(client.nthreads().values())
+        stream_dask(client, run_cases, _batches(pending, _batch_size(n_pending, slots),
+                                                accuracy), on_result)
+    finally:
+        if own:
+            client.close()
+
+
+def _write_outputs(module: ModuleType, grid: Mapping[str, Sequence], scenario: str,
+                   figure: str | None, progress: bool, report: SweepReport) -> None:
+    """The table and the map, from the cases file in case order (two passes); the counts and
+    failures of ``report``. An unknown ``figure`` raises ``ValueError`` once the table is
+    written."""
+    outdir, keys = report.out, list(grid)
+    found = FigureNames(keys)
+    report.n_ok, report.failures = 0, []
+    for rec in report.records():
+        found.add(rec)
+        if rec.get("status") == STATUS_OK:
+            report.n_ok += 1
+        elif len(report.failures) < MAX_LISTED:
+            report.failures.append(rec)
+    mapped = have_matplotlib() and map_axes(grid) is not None
+    preferred, mark = summary_keys(module)
+    problem = None
+    if mapped:
+        try:
+            report.figure = pick_figure(found, figure, preferred)
+        except ValueError as exc:
+            problem = exc
+    points = np.full((report.n_cases if report.figure else 0, 3), np.nan)
+
+    def rows() -> Iterator[tuple[int, dict]]:
+        for n, rec in enumerate(report.records()):
+            if report.figure:
+                points[n] = map_point(rec, report.figure, mark)
+            yield n, rec
+
+    write_rows(rows(), columns_of(keys, found.names), outdir / TABLE_FILE)
+    if problem is not None:
+        raise problem
+    drawn = None
+    if report.figure:
+        drawn = plot_map(points[:, 0], points[:, 1] > 0, points[:, 2] > 0, grid,
+                         outdir / PLOT_FILE, report.figure, mark,
+                         title=f"{model_label(module)}/{scenario}")
+    if drawn is None:
+        (outdir / PLOT_FILE).unlink(missing_ok=True)
+    if not have_matplotlib():
+        if progress:
+            sys.stderr.write(f"[mbs] sweep: matplotlib is not installed; no {PLOT_FILE} "
+                             f"(pip install 'mbs[plot]')\n")
+    elif drawn is None and progress:
+        sys.stderr.write(f"[mbs] sweep: no {PLOT_FILE} (it maps one or two varying "
+                         f"grid keys with a numeric figure)\n")
+
+
 def sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str | None = None,
           t_end: float | None = None, workers: int | None = None, scheduler=None,
           out: str | os.PathLike | None = None, progress: bool = True,
-          figure: str | None = None) -> list[dict]:
+          figure: str | None = None, accuracy: str = "sweep") -> list[dict]:
     """Run ``scenario`` of ``model`` for every case of ``grid`` (see :func:`cases`) and return
-    the records of all cases (see :func:`run_case`) in case order.
+    the records of all cases (see :func:`run_case`) in case order (read back from the cases
+    file when there is ``out``; a sweep of very many cases that needs no list of them runs
+    with :func:`run_sweep`).
 
     Cases run in a spawn process pool of ``workers`` processes (default: the usable CPUs;
-    ``0`` runs them one after another in this process), or, when ``scheduler`` is given (an
+    ``0`` runs them one after another in this process; the pool is kept for the next sweep of
+    this process, see :func:`mbs.app.workers.shared_pool`), or, when ``scheduler`` is given (an
     address "tcp://host:port" or a ``distributed.Client``), as tasks on that dask cluster
-    (``workers`` is then unused). With ``out``, each finished case is appended to
-    ``out/cases.jsonl`` as it arrives; cases whose id is already there are not run again; at the
-    end ``out/sweep.csv`` is written and, when matplotlib is installed, ``out/sweep.png`` (see
-    :func:`plot_sweep`; ``figure`` names the figure to map, by default the first of the model's
-    ``SUMMARY_KEYS``, whose second it marks). Cases whose worker died are
-    reported as errors but not stored, so a re-run retries them. ``progress`` prints
-    "12/64 cases done" lines on stderr.
+    (``workers`` is then unused). ``accuracy`` "sweep" runs each case with the scenario's
+    sweep settings, "scenario" with its own (see the module docstring). With ``out``, each
+    finished case is appended to ``out/cases.jsonl`` as it arrives; cases whose id is already
+    there are not run again; at the end ``out/sweep.csv`` is written and, when matplotlib is
+    installed, ``out/sweep.png`` (see :func:`plot_sweep`; ``figure`` names the figure to map,
+    by default the first of the model's ``SUMMARY_KEYS``, whose second it marks). Cases whose
+    worker died are reported as errors but not stored, so a re-run retries them. ``progress``
+    prints a progress bar ("12/64 cases done") on stderr.
 
     A sweep owns its ``out`` while it runs: it holds the lock file ``out/sweep.lock`` (see
     :class:`mbs.base.files.DirectoryLock`), released at the end, also on an error or Ctrl-C; a
@@ -462,224 +651,13 @@ def sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     ``RuntimeError``) before it runs a case. A lock left by a killed sweep is taken over. The
     worker processes end when this process does, even when it is killed.
     """
-    module = _module(model)
-    all_cases = cases(module, grid, scenario, t_end)
-    if workers is not None and workers < 0:
-        raise ValueError(f"workers must be ≥ 0, got {workers}")
-    if out is None:
-        return _sweep(module, grid, all_cases, workers, scheduler, None, progress, figure)
-    with DirectoryLock(out, LOCK_FILE):
-        return _sweep(module, grid, all_cases, workers, scheduler, Path(out), progress, figure)
-
-
-def _sweep(module: ModuleType, grid: Mapping[str, Sequence], all_cases: list[dict],
-           workers: int | None, scheduler, outdir: Path | None, progress: bool,
-           figure: str | None) -> list[dict]:
-    """The body of :func:`sweep`, once ``outdir`` (if any) is locked."""
-    records: dict[str, dict] = {}
-    if outdir is not None:
-        stored = _read_cases_file(outdir / CASES_FILE)
-        records = {c["id"]: stored[c["id"]] for c in all_cases if c["id"] in stored}
-    pending = [c for c in all_cases if c["id"] not in records]
-    if progress and records:
-        sys.stderr.write(f"[mbs] sweep: resuming, {len(records)} of {len(all_cases)} cases "
-                         f"already in {outdir / CASES_FILE}\n")
-    bar = _Progress(progress, len(all_cases), len(records))
-    log = _CasesLog(outdir / CASES_FILE) if outdir is not None and pending else None
-    lost = 0
-
-    def finish(case: dict, rec: dict) -> None:
-        nonlocal lost
-        rec["id"] = case["id"]
-        if rec.pop("_lost", False) or rec.get("status") == STATUS_INTERRUPTED:
-            lost += 1
-        elif log is not None:
-            log.write(rec)
-        records[case["id"]] = rec
-        bar.update(rec)
-
-    try:
-        if not pending:
-            bar.update(None)
-        elif scheduler is not None:
-            _run_dask(pending, scheduler, finish)
-        elif workers == 0:
-            for c in pending:
-                finish(c, run_case(c["model"], c["scenario"], c["params"], c["t_end"]))
-        else:
-            n = min(workers or _default_workers(), len(pending))
-            _run_pool(pending, n, finish)
-    finally:
-        if log is not None:
-            log.close()
-    if lost and progress:
-        sys.stderr.write(f"[mbs] sweep: {lost} cases did not complete; run the sweep again "
-                         f"with the same output directory to retry them\n")
-    result = [records[c["id"]] for c in all_cases]
-    if outdir is not None:
-        write_table(result, list(grid), outdir / TABLE_FILE, [c["index"] for c in all_cases])
-        if _have_matplotlib():
-            preferred, mark = summary_keys(module)
-            drawn = plot_sweep(result, grid, outdir / PLOT_FILE, figure=figure, mark=mark,
-                               title=f"{model_label(module)}/{all_cases[0]['scenario']}",
-                               default_figure=preferred)
-            if drawn is None:
-                (outdir / PLOT_FILE).unlink(missing_ok=True)
-            if drawn is None and progress:
-                sys.stderr.write(f"[mbs] sweep: no {PLOT_FILE} (it maps one or two varying "
-                                 f"grid keys with a numeric figure)\n")
-        elif progress:
-            sys.stderr.write(f"[mbs] sweep: matplotlib is not installed; no {PLOT_FILE} "
-                             f"(pip install 'mbs[plot]')\n")
-    return result
-
-
-# ------------------------------------------------------------------------------------------
-# outputs
-
-
-def figure_names(records: Sequence[Mapping], keys: Sequence[str]) -> list[str]:
-    """The key-figure names of ``records`` in order of first appearance (everything that is
-    neither a grid key nor a record field of :func:`run_case`)."""
-    names: dict[str, None] = {}
-    skip = _RESERVED | set(keys)
-    for rec in records:
-        for k in rec:
-            if k not in skip:
-                names.setdefault(k, None)
-    return list(names)
-
-
-def table_columns(records: Sequence[Mapping], keys: Sequence[str]) -> list[str]:
-    """Columns of the sweep table: ``case``, ``id``, the grid keys, ``status``, ``message``,
-    ``wall_time``, ``steps``, then the key figures in order of first appearance."""
-    return ["case", "id", *keys, *_OUTCOME_KEYS, *figure_names(records, keys)]
-
-
-def write_table(records: Sequence[Mapping], keys: Sequence[str], path: str | os.PathLike,
-                index: Sequence[int] | None = None) -> Path:
-    """Write ``records`` (in the given order) as CSV to ``path`` atomically; see
-    :func:`table_columns`. Empty cells for missing values and None; floats in full precision."""
-    cols = table_columns(records, keys)
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(cols)
-    for i, rec in enumerate(records):
-        row = dict(rec, case=index[i] if index is not None else i)
-        w.writerow(["" if row.get(c) is None else row[c] for c in cols])
-    text = buf.getvalue()
-    return write_atomic(path, lambda f: f.write(text.encode("utf-8")))
-
-
-def _have_matplotlib() -> bool:
-    try:
-        import matplotlib  # noqa: F401 (optional dependency)
-    except ImportError:
-        return False
-    return True
-
-
-def _numeric(v) -> float:
-    if isinstance(v, (bool, int, float)):
-        return float(v)
-    return math.nan
-
-
-def _pick_figure(records: Sequence[Mapping], keys: Sequence[str], figure: str | None,
-                 default_figure: str | None) -> str | None:
-    names = figure_names(records, keys)
-    numeric = [n for n in names
-               if any(isinstance(r.get(n), (int, float)) and not isinstance(r.get(n), bool)
-                      for r in records)]
-    if figure is not None:
-        if figure not in names:
-            raise ValueError(f"Invalid figure {figure!r}. Valid figures: {names}")
-        return figure
-    if default_figure in numeric:
-        return default_figure
-    return numeric[0] if numeric else None
-
-
-def plot_sweep(records: Sequence[Mapping], grid: Mapping[str, Sequence],
-               path: str | os.PathLike, figure: str | None = None, mark: str | None = None,
-               title: str = "", default_figure: str | None = None) -> Path | None:
-    """Plot one key figure of a sweep over its grid into a PNG file at ``path`` (atomically).
-
-    ``records`` are in case order (as :func:`sweep` returns them). With two grid keys that take
-    more than one value: a colour map of ``figure`` (default ``default_figure`` when reported,
-    else the first numeric figure) over the two keys, cases where the boolean figure ``mark``
-    (if any) is true drawn with a cross, cases that did not finish grey. With one such key: a
-    line plot.
-    Returns the path, or None (nothing drawn) when the grid has more than two varying keys or,
-    with no ``figure`` named, no case reports a numeric figure. An unknown ``figure`` raises
-    ``ValueError`` listing the valid ones.
-    """
-    import matplotlib  # optional dependency
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    keys = list(grid)
-    shape = [len(np.asarray(grid[k])) for k in keys]
-    varying = [i for i, n in enumerate(shape) if n > 1] or [len(keys) - 1]
-    if len(varying) > 2 or not keys:
-        return None
-    figure = _pick_figure(records, keys, figure, default_figure)
-    if figure is None:
-        return None
-    values = np.array([_numeric(r.get(figure)) if r.get("status") == STATUS_OK else math.nan
-                       for r in records]).reshape(shape)
-    marked = np.array([mark is not None and r.get(mark) is True and r.get("status") == STATUS_OK
-                       for r in records]).reshape(shape)
-    failed = np.array([r.get("status") != STATUS_OK for r in records]).reshape(shape)
-    squeeze = tuple(i for i in range(len(keys)) if i not in varying)
-    values, marked, failed = (np.squeeze(a, axis=squeeze) for a in (values, marked, failed))
-
-    def labels(key):
-        return [f"{v:.4g}" if isinstance(v, float) else str(v) for v in np.asarray(grid[key])
-                .tolist()]
-
-    def ticks(n):
-        return np.arange(n)[::max(1, int(math.ceil(n / 12)))]
-
-    if len(varying) == 2:
-        kx, ky = keys[varying[1]], keys[varying[0]]
-        fig, ax = plt.subplots(figsize=(7.5, 6), constrained_layout=True)
-        cmap = plt.get_cmap("viridis").with_extremes(bad="0.75")
-        im = ax.imshow(np.ma.masked_invalid(values), origin="lower", aspect="auto", cmap=cmap,
-                       interpolation="nearest")
-        fig.colorbar(im, ax=ax, label=figure)
-        iy, ix = np.nonzero(marked)
-        if iy.size:
-            ax.plot(ix, iy, "x", color="w", mec="k", ms=9, mew=2.0, label=f"{mark} = True")
-            ax.legend(loc="upper right", framealpha=0.8)
-        fy, fx = np.nonzero(failed)
-        for x, y in zip(fx, fy, strict=True):
-            ax.text(x, y, "failed", ha="center", va="center", fontsize=7, color="k")
-        tx, ty = ticks(values.shape[1]), ticks(values.shape[0])
-        ax.set_xticks(tx, [labels(kx)[i] for i in tx], rotation=45)
-        ax.set_yticks(ty, [labels(ky)[i] for i in ty])
-        ax.set(xlabel=kx, ylabel=ky)
-    else:
-        k = keys[varying[0]]
-        x = np.asarray(grid[k])
-        numeric_x = x.dtype.kind in "fiu"
-        xs = x.astype(float) if numeric_x else np.arange(x.size)
-        fig, ax = plt.subplots(figsize=(7.5, 4.5), constrained_layout=True)
-        ax.plot(xs, values, "o-", color="C0", ms=4)
-        if marked.any():
-            ax.plot(xs[marked], values[marked], "x", color="C3", ms=9, mew=2.0,
-                    label=f"{mark} = True")
-            ax.legend()
-        if not numeric_x:
-            ax.set_xticks(xs, labels(k), rotation=45)
-        ax.set(xlabel=k, ylabel=figure)
-        ax.grid(alpha=0.3)
-    ax.set_title(f"{title}: {figure}" if title else figure)
-    path = Path(path)
-    write_atomic(path, lambda f: fig.savefig(f, format="png", dpi=110))
-    plt.close(fig)
-    return path
+    held: dict[str, dict] = {}
+    keep = None if out is not None else (lambda rec: held.__setitem__(rec["id"], rec))
+    report = run_sweep(model, grid, scenario, t_end, workers, scheduler, out, progress, figure,
+                       accuracy, on_record=keep)
+    if out is not None:
+        return list(report.records())
+    return [held[cid] for cid in report._index]
 
 
 # ------------------------------------------------------------------------------------------
@@ -717,6 +695,9 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--figure", metavar="NAME",
                    help="key figure to map (default: the first of the model's SUMMARY_KEYS "
                         "when reported, else the first numeric figure)")
+    p.add_argument("--accuracy", choices=ACCURACIES, default="sweep",
+                   help="the cases' integration accuracy and output sampling: the scenario's "
+                        "sweep settings (default), or its own, as mbs run has them")
     p.add_argument("--no-progress", action="store_true",
                    help="no progress lines on stderr (default: printed)")
     return p
@@ -739,7 +720,7 @@ def cmd_sweep(args) -> int:
         raise UsageError(f"--workers must be ≥ 0, got {args.workers}")
     try:
         grid = parse_grid(args.grid)
-        n_cases = len(cases(module, grid, scenario, args.t_end))
+        _index_cases(module, grid, scenario, end_time(module, scenario, args.t_end))
     except ValueError as exc:
         raise UsageError(f"--grid: {exc}") from None
     out = Path(args.out) if args.out else Path("out") / model_name / f"sweep-{scenario}"
@@ -762,9 +743,10 @@ def cmd_sweep(args) -> int:
             raise UsageError(f"cannot connect to the scheduler {args.scheduler!r}: "
                              f"{exc}") from None
     try:
-        records = sweep(module, grid, scenario=scenario, t_end=args.t_end,
-                        workers=args.workers, scheduler=client, out=out,
-                        progress=not args.no_progress, figure=figure)
+        report = run_sweep(module, grid, scenario=scenario, t_end=args.t_end,
+                           workers=args.workers, scheduler=client, out=out,
+                           progress=not args.no_progress, figure=figure,
+                           accuracy=args.accuracy)
     except DirectoryLockedError as exc:
         raise UsageError(f"another sweep is running in this directory: {exc}") from None
     except ValueError as exc:
@@ -774,14 +756,13 @@ def cmd_sweep(args) -> int:
     finally:
         if client is not None:
             client.close()
-    n_ok = sum(r["status"] == STATUS_OK for r in records)
+    n_cases, n_ok = report.n_cases, report.n_ok
     files = [f for f in (CASES_FILE, TABLE_FILE, PLOT_FILE) if (out / f).exists()]
     print(f"{model_name}/{scenario}: {n_cases} cases, {n_ok} ok, {n_cases - n_ok} not")
-    bad = [r for r in records if r["status"] != STATUS_OK]
-    for r in bad[:20]:
+    for r in report.failures:
         params = ", ".join(f"{k}={r.get(k)}" for k in grid)
         print(f"  {r['status']}: {params}: {r['message']}")
-    if len(bad) > 20:
-        print(f"  ... and {len(bad) - 20} more (see {TABLE_FILE})")
+    if n_cases - n_ok > len(report.failures):
+        print(f"  ... and {n_cases - n_ok - len(report.failures)} more (see {TABLE_FILE})")
     print(f"  wrote {', '.join(files)} to {out}")
     return 0 if n_ok == n_cases else EXIT_FAILED

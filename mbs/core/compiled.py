@@ -548,6 +548,38 @@ def compile_model(model, *, max_bodies: int | None = None) -> CompiledModel:
     return cm
 
 
+def array_layout(arrays: ModelArrays) -> tuple:
+    """What the numba types of ``arrays`` depend on, field by field: dtype, dimensions,
+    contiguity, alignment and writeability of each array, the Python type of each scalar.
+    Two :class:`ModelArrays` of equal layout have equal ``numba.typeof``, so they run the same
+    compiled entry points."""
+    out = []
+    for a in arrays:
+        if isinstance(a, np.ndarray):
+            f = a.flags
+            out.append((a.dtype.str, a.ndim, f.c_contiguous, f.f_contiguous, f.aligned,
+                        f.writeable))
+        else:
+            out.append(type(a))
+    return tuple(out)
+
+
+def recompile(previous: CompiledModel, model, *, max_bodies: int | None = None) -> CompiledModel:
+    """Compile ``model`` (:func:`compile_model`: the numbers it holds now, all checks) and let
+    the result reuse what ``previous`` found once in this process: its compiled entry points
+    when the arrays have the layout of ``previous``'s (:func:`array_layout`; the typed look-up
+    of ~90 arrays is then not repeated), and its user-function addresses when the user force and
+    motion are the same functions. A model of another layout is compiled as if ``previous``
+    were not given. Used by parameter sweeps, which compile one model many times with other
+    masses, stiffnesses or drive levels."""
+    cm = compile_model(model, max_bodies=max_bodies)
+    if array_layout(cm.arrays) == array_layout(previous.arrays):
+        cm._kernels = previous._kernels
+        if cm.user_force is previous.user_force and cm.user_motion is previous.user_motion:
+            cm._user_pointers = previous._user_pointers
+    return cm
+
+
 def _carried_loads(order: list[str], bodies: dict, parent: np.ndarray,
                    parent_node: np.ndarray, com: np.ndarray) -> dict:
     """The ``ld_*`` arrays: for each flexible body with stiffening, each node that carries
@@ -669,4 +701,5 @@ def _check_mass_matrix(cm: CompiledModel) -> None:
             )
 
 
-__all__ = ["CompiledModel", "ModelArrays", "Workspace", "compile_model"]
+__all__ = ["CompiledModel", "ModelArrays", "Workspace", "array_layout", "compile_model",
+           "recompile"]

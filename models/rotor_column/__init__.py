@@ -29,12 +29,8 @@ import numpy as np
 
 import mbs
 from mbs.base.files import write_atomic
-from mbs.core.prescribed import HarmonicPulse
-from mbs.excitation.ground import add_ground_motion
-from mbs.viz import geometry
 
 from . import equations
-from .column import column_figures
 from .parameters import M0_PER_TAU, PAPER_DATA, PARAMETERS, RULES, SHARED_KEYS
 from .parameters import check_model_params as _check
 
@@ -43,23 +39,36 @@ __all__ = ["COORDS", "FIGURES", "PAPER_DATA", "PARAMETERS", "RULES", "SCENARIOS"
            "prepare", "summary"]
 
 
+#: The runs of a parameter sweep (``mbs sweep``): dop853 at rtol 1e-4 keeps the final speed
+#: Ω within 1e-3 rad/s of a tight reference (DOP853 at rtol 1e-12) over the drive levels
+#: τ = 1.7…17 and eccentricities e = 0.002…0.02 m of 30 s run-ups (at most 3e-4 rad/s,
+#: ``benchmarks/bench_sweep.py --check``), at a quarter of the evaluations of the scenario's
+#: own rtol 1e-8; samples every 10 ms (the scenario's 5 ms halved) keep the peaks of
+#: :func:`summary` within 1.2 % (|q1|) and 0.1 % (the rotor relative to the stator) of theirs,
+#: the time Ω passes ω1 within 5 ms, and the captured flag; a case integrates in one call
+#: (``chunks`` 1: no progress bar to update).
+SWEEP = {"method": "dop853", "rtol": 1e-4, "atol": 1e-6, "dt_out": 0.01, "chunks": 1}
+
 SCENARIOS = {
     "runup": {
         "description": "run-up from rest under M_d(Ω) − M_c(Ω) (Fig. 5)",
         "t_end": 20.0,
         "dt_out": 0.005,
+        "sweep": SWEEP,
     },
     "earthquake": {
         "description": "the paper's ground shaking 0.2·G·π·cos(π t) along X for 5 s from "
                        "quake_start, during the run-up (ground as a prescribed coordinate)",
         "t_end": 20.0,
         "dt_out": 0.005,
+        "sweep": SWEEP,
     },
     "captured": {
         "description": "run-up with e = 0.02 m: captured at the first resonance (Sommerfeld)",
         "t_end": 30.0,
         "dt_out": 0.005,
         "params": {"e": 0.02},
+        "sweep": SWEEP,
     },
 }
 
@@ -83,8 +92,10 @@ FIGURES: dict[str, tuple[str, ...]] = {
 }
 
 
-def build(**params) -> mbs.Model:
-    """The Fig. 1c system from engine primitives; see the module docstring and PARAMETERS."""
+def build(*, visuals: bool = True, **params) -> mbs.Model:
+    """The Fig. 1c system from engine primitives; see the module docstring and PARAMETERS.
+    ``visuals=False`` leaves out the visual geometry (a run that is not looked at: a sweep's
+    case); the dynamics are the same."""
     p = _check(params)
     m = mbs.Model("rotor_column", gravity=(0.0, 0.0, 0.0))
     m.params = dict(p)
@@ -106,12 +117,15 @@ def build(**params) -> mbs.Model:
     m.add_coordinate_spring("damper_x", "q2", damping=p["b2"])
     m.add_coordinate_spring("damper_y", "q3", damping=p["b3"])
     m.add_coordinate_force("drive", "q4", (M0_PER_TAU * p["tau"], -p["k_d"], -p["k_c"]))
-    _add_visuals(m)
+    if visuals:
+        _add_visuals(m)
     return m
 
 
 def _add_visuals(m: mbs.Model) -> None:
     """Stator block on a stub of the column, the rotor disc (generated) with its hub."""
+    from mbs.viz import geometry  # trimesh: only for a model that is looked at
+
     def below(z):
         t = np.eye(4)
         t[2, 3] = z
@@ -137,6 +151,9 @@ def prepare(model: mbs.Model, scenario: str, params: dict) -> None:
     through the inertia of every body (M_FP·q̈_P of Eq. 13), i.e. as −m·ξ'' on each mass.
     """
     if scenario == "earthquake":
+        from mbs.core.prescribed import HarmonicPulse
+        from mbs.excitation.ground import add_ground_motion
+
         g = 9.81
         add_ground_motion(model, x=HarmonicPulse(0.2 * g * np.pi, np.pi,
                                                  float(params["quake_start"]), 5.0))
@@ -245,6 +262,8 @@ def plots(result: mbs.Result, params: dict, scenario: str | None, outdir) -> lis
 def analytic(params: dict) -> dict:
     """The paper's analytical results for these parameters (:func:`equations.analyze`):
     spectrum, modal vectors, amplitudes, stationary regimes, stability and jump points."""
+    from .column import column_figures  # the beam finite elements: only for the analysis
+
     res = equations.analyze({k: float(params[k]) for k in SHARED_KEYS if k in params})
     # the column as a beam finite-element model (mbs.flex.fem, 40 elements, lumped mass)
     fe = column_figures()
