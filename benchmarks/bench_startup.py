@@ -3,8 +3,9 @@
 Each figure comes from fresh interpreters (subprocesses), best of ``repeat``:
 
 - interpreter start (``python -c pass``) and ``import mbs`` (after it);
-- JIT compile of the kernels a ``rotor_column`` run-up needs (the model's compile check, the
-  projection, evaluation and dopri5 kernels): the first build–compile–simulate(10 ms) of a
+- JIT compile of the kernels a ``rotor_column`` run-up needs (the samples entry point, which
+  also serves the model's compile check, and the dopri5 chunk; per function:
+  :mod:`benchmarks.bench_compile`): the first build–compile–simulate(10 ms) of a
   process minus the second; *cold* with an empty numba cache (a temporary ``NUMBA_CACHE_DIR``),
   *warm* when that cache is filled (the job below uses the same cache);
 - the cold start of a whole job with a warm cache: start the interpreter, import, load the

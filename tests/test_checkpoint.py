@@ -43,7 +43,8 @@ def _wait_for(path: Path, p: subprocess.Popen) -> None:
 def test_a_killed_run_leaves_a_checkpoint_that_loads_and_views(tmp_path):
     out = tmp_path / "run"
     p = subprocess.Popen([sys.executable, "-m", "mbs", "run", "rotor_column", "--t-end", "2000",
-                          "--checkpoint", "0.5", "--no-progress", "--out", str(out)],
+                          "--checkpoint", "0.5", "--no-progress", "--out", str(out),
+                          "--rtol", "1e-8", "--atol", "1e-10"],
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                          cwd=tmp_path)
     try:
@@ -62,7 +63,8 @@ def test_a_killed_run_leaves_a_checkpoint_that_loads_and_views(tmp_path):
     assert np.all(np.isfinite(part.q)) and np.all(np.isfinite(part.qd))
     # The same case run afresh to the checkpoint's last sample: the same output grid and,
     # to the integrator's tolerance, the same motion.
-    _, fresh, _ = run_scenario(rotor_column, "runup", part.meta["params"], t_end=part.t[-1])
+    _, fresh, _ = run_scenario(rotor_column, "runup", part.meta["params"], t_end=part.t[-1],
+                               rtol=1e-8, atol=1e-10)
     assert fresh.success and fresh.t.size == n
     np.testing.assert_allclose(part.t, fresh.t, rtol=0, atol=1e-9)
     scale = np.abs(fresh.q).max(axis=0) + 1e-12

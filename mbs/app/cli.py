@@ -35,7 +35,7 @@ from ..base.errors import ModelError
 from ..base.files import staged_directory, write_json_atomic
 from ..base.parameters import has_unit, is_flag, is_integer
 from ..excitation.ground import base_loads
-from ..solve.simulate import METHODS
+from ..solve.simulate import ATOL, METHODS, RTOL
 from .registry import ModelLoadError, list_models, load_model, model_label, resolve_parameters
 from .runner import (
     INTERRUPTED,
@@ -64,6 +64,8 @@ BASE_FIGURES = {
 }
 #: The default wall-time interval of ``mbs run --checkpoint`` [s].
 CHECKPOINT_INTERVAL = 30.0
+#: The default frame rate of viewer.html [frames per second of simulated time].
+VIEWER_FPS = 30.0
 #: The commands that take a MODEL, whose ``--help`` lists the model's parameters.
 _MODEL_COMMANDS = ("run", "analytic", "sweep")
 _MODEL_HELP = ("a built-in model's name (mbs models lists them), a module name (mypkg.my_model) "
@@ -229,8 +231,16 @@ def cmd_run(args) -> int:
     checkpoint = Checkpoint(out / PARTIAL_FILE, interval)
     t_start = time.perf_counter()
     progress = False if args.no_progress else None
+    for name, value in (("--rtol", args.rtol), ("--atol", args.atol)):
+        if value is not None and not (np.isfinite(value) and value >= 0):
+            raise UsageError(f"{name} must be ≥ 0 and finite, got {value}")
+    if args.atol is not None and not args.atol > 0:
+        raise UsageError(f"--atol must be > 0, got {args.atol}")
+    if not (np.isfinite(args.fps) and args.fps > 0):
+        raise UsageError(f"--fps must be > 0 and finite, got {args.fps}")
     cm, result, figures = run_scenario(module, scenario, params, t_end, progress=progress,
-                                       method=args.method, checkpoint=checkpoint)
+                                       method=args.method, checkpoint=checkpoint,
+                                       rtol=args.rtol, atol=args.atol)
     interrupted = result.status == INTERRUPTED
     reactions = {}
     for k, name in enumerate(result.reaction_names):
@@ -303,7 +313,7 @@ def _extras(module: ModuleType, cm, result, params: dict, scenario: str, work: P
         except ImportError:
             pass
         else:
-            export_result_html(cm, result, work / "viewer.html")
+            export_result_html(cm, result, work / "viewer.html", max_fps=args.fps)
             files.append("viewer.html")
     return files
 
@@ -381,6 +391,12 @@ def _build(epilogs: dict[str, str] | None = None):
     r.add_argument("--method", choices=list(METHODS), metavar="METHOD",
                    help=f"the integrator, one of {', '.join(METHODS)} (default: the "
                         f"scenario's, else dopri5)")
+    r.add_argument("--rtol", type=float, metavar="R",
+                   help=f"relative tolerance of the adaptive methods (default: the scenario's, "
+                        f"else {RTOL:g}: engineering accuracy)")
+    r.add_argument("--atol", type=float, metavar="A",
+                   help=f"absolute tolerance of the adaptive methods (default: the scenario's, "
+                        f"else {ATOL:g})")
     r.add_argument("--no-progress", action="store_true",
                    help="no progress bar on stderr (default: shown on a terminal for runs "
                         "over 2 s)")
@@ -389,6 +405,9 @@ def _build(epilogs: dict[str, str] | None = None):
                         "matplotlib is installed)")
     r.add_argument("--no-viewer", action="store_true",
                    help="do not write viewer.html, the replay page (default: written)")
+    r.add_argument("--fps", type=float, default=VIEWER_FPS, metavar="F",
+                   help=f"frames per second of simulated time in viewer.html: the result is "
+                        f"decimated to this rate for the page (default: {VIEWER_FPS:g})")
     a = sub.add_parser("analytic", help="analytical results of a model",
                        formatter_class=_formatter, epilog=epilogs.get("analytic"),
                        description="Print the analytical results of a model for its "

@@ -193,17 +193,18 @@ def _takes_visuals(module: ModuleType) -> bool:
 def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: float | None = None,
                  progress: bool | None = False, method: str | None = None,
                  checkpoint: Checkpoint | None = None, settings: Mapping | None = None,
-                 visuals: bool = True,
-                 previous: CompiledModel | None = None) -> tuple[CompiledModel, Result, dict]:
+                 visuals: bool = True, previous: CompiledModel | None = None,
+                 rtol: float | None = None,
+                 atol: float | None = None) -> tuple[CompiledModel, Result, dict]:
     """Build, prepare, compile and simulate one scenario of a model module; summarize it.
 
     ``params`` are parameter overrides (resolved over the defaults and the scenario's own
     parameters; fully resolved parameters pass through unchanged). The simulation uses the
     scenario's ``t_end`` [s] unless ``t_end`` is given, and its settings
     (:func:`simulation_settings`: ``dt_out``, ``method``, ``rtol``, ``atol``, ``h``,
-    ``max_step``), each overridden by ``settings`` (a dict of those keys, e.g.
-    ``simulation_settings(module, scenario, sweep=True)``) and then ``method`` when given.
-    The module's hooks
+    ``max_step``; without them :func:`mbs.simulate`'s defaults), each overridden by
+    ``settings`` (a dict of those keys, e.g. ``simulation_settings(module, scenario,
+    sweep=True)``) and then by ``method``, ``rtol`` and ``atol`` when given. The module's hooks
     ``prepare(model, scenario, params)``, ``initial_state(compiled, params, scenario) -> (q0,
     v0)``, ``sensors(result, params, scenario, compiled)`` and
     ``summary(result, params, scenario)`` are called when present. A ``checkpoint``
@@ -235,6 +236,9 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
         kw.update(settings)
     if method:
         kw["method"] = method
+    for key, value in (("rtol", rtol), ("atol", atol)):
+        if value is not None:
+            kw[key] = value
     if visuals or not _takes_visuals(module):
         model = module.build(**params)
     else:

@@ -135,6 +135,10 @@ class ModelArrays(NamedTuple):
     ld_g: np.ndarray
     ld_com: np.ndarray
     armature: np.ndarray
+    #: 1 when the model has flexible bodies, None when it has none: a type, so that the
+    #: kernels of a rigid model are compiled without the flexible-body kernels
+    #: (:func:`mbs.core.kernels_assembly.assemble`)
+    flexible: int | None
 
 
 class Workspace(NamedTuple):
@@ -535,6 +539,7 @@ def compile_model(model, *, max_bodies: int | None = None) -> CompiledModel:
         ne_max=int(body_ne.max()) if nb else 0,
         **_carried_loads(order, bodies, parent, parent_node, com),
         armature=armature,
+        flexible=1 if (body_ne > 0).any() else None,
     )
     cm = CompiledModel(
         name=model.name, arrays=arrays, body_names=order, q_names=q_names, v_names=v_names,

@@ -30,9 +30,11 @@ __all__ = ["accelerations", "applied_forces", "assemble", "equation_terms", "kin
            "project_state", "state_derivative"]
 
 
-@hot(inline="always")
+@hot()
 def equation_terms(m, ws, q, v):
-    """M, B and S (without user forces) at (q, v) into the workspace."""
+    """M, B and S (without user forces) at (q, v) into the workspace: kinematics, forces and
+    assembly inlined into one compiled function, which :func:`accelerations` and the terms of
+    :data:`mbs.core.entry.SAMPLES` share (inlined into both, it was compiled twice)."""
     kinematics(m, ws, q, v)
     applied_forces(m, ws, q, v)
     assemble(m, ws)
@@ -78,7 +80,9 @@ def accelerations(m, ws, t, y, user_force, user_motion):
 
     The prescribed entries of y are replaced by their laws before the evaluation. Returns
     ``OK``, ``SINGULAR_MASS`` or ``NON_FINITE`` (a non-finite state or acceleration).
-    Results: ``ws.qdd``, ``ws.reaction``, and ``ws.q``/``ws.v``.
+    Results: ``ws.qdd``, ``ws.reaction``, and ``ws.q``/``ws.v``. The one compiled function of
+    the forward dynamics: numba compiles it once per process and model type, and only two
+    kernels link it (:mod:`mbs.core.entry`, docs/architecture.md).
     """
     nq = m.nq
     for i in range(nq):
@@ -119,7 +123,7 @@ def accelerations(m, ws, t, y, user_force, user_motion):
     return OK
 
 
-@hot()
+@hot(inline="always")
 def state_derivative(m, ws, t, y, dy, user_force, user_motion):
     """dy = (q̇(q, v), q̈) for the state y = (q, v); quaternions follow q̇ = ½ q ⊗ (0, ω)."""
     status = accelerations(m, ws, t, y, user_force, user_motion)

@@ -8,6 +8,9 @@ applied forces; results go into the workspace.
 
 from __future__ import annotations
 
+from numba import types
+from numba.extending import overload
+
 from ..base.jit import hot
 from ..flex.flexible import (
     add_elastic_force,
@@ -164,6 +167,20 @@ def _assemble_flexible(m, ws, b):
         ws.S[i] += accs
 
 
+def _flexible_body(m, ws, b):
+    """Flexible body b into M, B and S (:func:`_assemble_flexible`); in the kernels, compiled
+    to nothing for a rigid model (its ``m.flexible`` is None), so that numba compiles the
+    flexible-body kernels only for models that have flexible bodies."""
+    _assemble_flexible(m, ws, b)
+
+
+@overload(_flexible_body, inline="always", jit_options={"_nrt": False})
+def _flexible_body_kernel(m, ws, b):
+    if isinstance(m.types[m.fields.index("flexible")], types.NoneType):
+        return lambda m, ws, b: None
+    return lambda m, ws, b: _assemble_flexible(m, ws, b)
+
+
 @hot(inline="always")
 def assemble(m, ws):
     """M = Σ J_bᵀ M_b J_b, B = Σ J_bᵀ (M_b γ_b + h_b), S += Σ J_bᵀ f_b (virtual work).
@@ -188,7 +205,7 @@ def assemble(m, ws):
         s1 = sup_ptr[b + 1]
         mass = masses[b]
         if m.body_ne[b] > 0:
-            _assemble_flexible(m, ws, b)
+            _flexible_body(m, ws, b)
             continue
         gather = m.composite[b] > 0  # M from the composite inertia (composite_mass_matrix)
         if gather:

@@ -11,6 +11,11 @@ samples are written: the steps are the same as those of one uninterrupted call.
 The helpers that take the model and the workspace are ``hot`` kernels (:mod:`mbs.base.jit`):
 called from an integrator's loop they cost no reference counting of those ~130 arrays, which
 an ordinary numba function (or one inlined into the loop) pays on every call, ~1 µs a step.
+
+A chunk writes the state of its samples only (q and v from the integrator's dense output, or
+the state after a step), at no cost in evaluations; the accelerations and reactions of the
+samples come afterwards from :data:`mbs.core.entry.SAMPLES`, one evaluation per sample, and
+only when asked for (``simulate(..., accelerations=False)`` skips them).
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ import numpy as np
 
 from ..base.codes import NON_FINITE, OK
 from ..base.jit import hot
-from ..core.kernels import accelerations, project_state
+from ..core.kernels import project_state
 
 I_STATUS = 0  # status code of the last chunk (mbs.base.codes: OK, NON_FINITE, …)
 I_NOUT = 1  # output samples the last chunk wrote
@@ -47,40 +52,25 @@ def first_non_finite(y):
 
 
 @hot()
-def record(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac):
-    """Sample k at time ``t`` [s]: the state y, its accelerations and the reactions of the
-    prescribed coordinates (one evaluation); returns the evaluation's status."""
-    status = accelerations(m, ws, t, y, uf, um)
-    for i in range(y.size):
-        out_y[k, i] = y[i]
-    for i in range(ws.qdd.size):
-        out_qdd[k, i] = ws.qdd[i]
-    for i in range(ws.reaction.size):
-        out_reac[k, i] = ws.reaction[i]
-    return status
-
-
-@hot()
-def projected_sample(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac):
-    """y put on the prescribed laws at ``t`` [s] with unit quaternions, then recorded as sample
-    k (:func:`record`); returns the evaluation's status."""
+def write_sample(m, ws, um, t, y, row):
+    """y put on the prescribed laws at ``t`` [s] with unit quaternions, then copied into the
+    sample's ``row``; no evaluation of the equations (the samples' q̈ and reactions come from
+    :data:`mbs.core.entry.SAMPLES`)."""
     project_state(m, y, t, ws, um)
-    return record(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac)
+    for i in range(y.size):
+        row[i] = y[i]
 
 
 @hot()
-def after_step(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac, info):
+def after_step(m, ws, um, t, y, info):
     """The block after every accepted step to time ``t`` [s]: y's prescribed coordinates put on
     their laws and its quaternions normalized, y checked (a non-finite entry: its index into
-    ``info[I_BAD]``, and ``NON_FINITE`` returned), then, for k ≥ 0, y recorded as sample k (one
-    evaluation). Returns ``OK`` or ``NON_FINITE``."""
+    ``info[I_BAD]``, and ``NON_FINITE`` returned). Returns ``OK`` or ``NON_FINITE``."""
     project_state(m, y, t, ws, um)
     bad = first_non_finite(y)
     if bad >= 0:
         info[I_BAD] = bad
         return NON_FINITE
-    if k >= 0:
-        record(m, ws, uf, um, t, y, k, out_y, out_qdd, out_reac)
     return OK
 
 

@@ -3,8 +3,10 @@
 ``_rk4_chunk`` (classic fixed-step Runge–Kutta), ``_dopri5_chunk`` (Dormand–Prince 5(4) with
 its 4th-order dense output) and ``_dop853_chunk`` (Dormand–Prince 8(5,3) with its 7th-order
 dense output; Hairer, Nørsett & Wanner, *Solving ODE I*, II.4–II.6 and II.10) advance the state
-y = (q, v) and write, at each output time, the state, the accelerations and the reactions of the
-prescribed coordinates. The two adaptive pairs share their stage evaluation and step control.
+y = (q, v) and write, at each output time, the state — for the adaptive pairs from their dense
+output, at no cost in evaluations (the accelerations and reactions of the samples come later,
+from :data:`mbs.solve.chunk.SAMPLES`). The two adaptive pairs share their stage evaluation and
+step control.
 The Python driver (:func:`mbs.simulate`) calls them chunk by chunk, each call bounded in steps,
 so that progress and Ctrl-C act between calls and what was computed before a failure is kept;
 the ``info`` slots and the after-step block are those of :mod:`mbs.solve.chunk`.
@@ -35,20 +37,20 @@ from .chunk import (
     after_step,
     end_chunk,
     first_non_finite,
-    projected_sample,
+    write_sample,
 )
 
 
-def _rk4_chunk(m, ws, uf, um, y, t0, h, nsteps, out_every, out_y, out_qdd, out_reac, info):
+def _rk4_chunk(m, ws, uf, um, y, K, W, t0, h, nsteps, out_every, out_y, info):
     """Fixed-step RK4: ``nsteps`` steps of ``h`` [s] from ``t0`` [s]; an output every
     ``out_every`` steps. The call resumes after the ``info[I_DONE]`` steps already taken and
-    takes at most ``info[I_BUDGET]`` of them (:mod:`mbs.solve.chunk`).
+    takes at most ``info[I_BUDGET]`` of them (:mod:`mbs.solve.chunk`). ``K`` (4, ny) holds the
+    stages, ``W`` (1, ny) is scratch.
 
     The four stages run in one loop so that the (inlined) right-hand side appears once.
     """
     ny = y.size
-    K = np.empty((4, ny))
-    yt = np.empty(ny)
+    yt = W[0]
     start = int(info[I_DONE])
     t = t0 + start * h if start > 0 else t0
     nout = start // out_every
@@ -75,12 +77,12 @@ def _rk4_chunk(m, ws, uf, um, y, t0, h, nsteps, out_every, out_y, out_qdd, out_r
             y[i] += h / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
         t = t0 + (step + 1) * h
         done = step + 1
-        sample = nout if done % out_every == 0 else -1
-        status = after_step(m, ws, uf, um, t, y, sample, out_y, out_qdd, out_reac, info)
+        status = after_step(m, ws, um, t, y, info)
         if status != OK:
             break
-        if sample >= 0:
-            nfev += 1
+        if done % out_every == 0:
+            for i in range(ny):
+                out_y[nout, i] = y[i]
             nout += 1
     end_chunk(info, status, nout, done - start, nfev, t)
     info[I_DONE] = done
@@ -125,18 +127,28 @@ STEP_REJECTED = 1  # retry with the smaller step returned
 STEP_FAILED = 2  # non-finite at the round-off floor of the step size
 
 
-@njit(cache=True)
-def _free_weights(m, ny):
-    """Weights of the error norm: 1 on the free coordinates, 0 on the prescribed ones (they
-    follow their laws exactly); and their number (at least 1)."""
-    weight = np.ones(ny)
+#: Rows of the scratch ``W`` of the adaptive chunks: the trial state, the dense output, the
+#: error weights, then (DOP853) the 7 dense-output coefficients of the current step.
+W_TRIAL, W_DENSE, W_WEIGHT, W_COEFF = 0, 1, 2, 3
+#: Rows of ``W`` each method needs.
+SCRATCH_ROWS = {"rk4": 1, "dopri5": W_COEFF, "dop853": W_COEFF + 7}
+#: Rows of the stages ``K`` each method needs.
+STAGE_ROWS = {"rk4": 4, "dopri5": 7, "dop853": 16}
+
+
+@njit(cache=True, inline="always")
+def _free_weights(m, weight):
+    """Weights of the error norm into ``weight``: 1 on the free coordinates, 0 on the
+    prescribed ones (they follow their laws exactly); returns their number (at least 1)."""
+    for i in range(weight.size):
+        weight[i] = 1.0
     for i in range(m.presc_v.size):
         weight[m.presc_q[i]] = 0.0
         weight[m.nq + m.presc_v[i]] = 0.0
     nfree = 0.0
-    for i in range(ny):
+    for i in range(weight.size):
         nfree += weight[i]
-    return weight, max(nfree, 1.0)
+    return max(nfree, 1.0)
 
 
 @njit(cache=True, inline="always")
@@ -154,14 +166,14 @@ def _bounded_step(h, hmax, t, t_end, steps, max_steps):
     return h, OK
 
 
-@hot()
+@hot(inline="always")
 def _stages(m, ws, uf, um, A, C, first, stop, K, y, yt, t, h):
     """Stages ``first`` … ``stop`` − 1 of an explicit Runge–Kutta step of ``h`` [s] from
     (t, y): K[s] = f(t + C_s·h, y + h·Σ_j A_sj·K_j), its argument left in ``yt``. Returns the
     worst status of the evaluations and their number; a non-finite first stage f(t, y) stops
     the loop at once (then fewer than ``stop − first`` evaluations). The stages run in one loop,
-    so that the (inlined) right-hand side appears once; ``hot`` (as the helpers of
-    :mod:`mbs.solve.chunk`), so that a call costs no reference counting of the arrays."""
+    so that the right-hand side appears once; inlined into the (``hot``) chunk, so that the
+    compiled equations are linked into one function only."""
     worst = OK
     for s in range(first, stop):
         for i in range(y.size):
@@ -226,8 +238,7 @@ def _output_due(t_out, nout, t_new):
     return nout < t_out.size and t_out[nout] <= t_new * (1.0 + 1e-15) + 1e-300
 
 
-def _dopri5_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, out_y,
-                  out_qdd, out_reac, info):
+def _dopri5_chunk(m, ws, uf, um, y, K, W, t0, t_out, rtol, atol, hmax, max_steps, out_y, info):
     """Adaptive Dormand–Prince 5(4) from ``t0`` [s] through the output times ``t_out`` (> t0)
     with the 4th-order dense output of DOPRI5's contd5.
 
@@ -241,9 +252,10 @@ def _dopri5_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, o
     """
     ny = y.size
     last = 6  # the FSAL stage
-    yt = np.empty(ny)
-    yo = np.empty(ny)
-    weight, nfree = _free_weights(m, ny)
+    yt = W[W_TRIAL]
+    yo = W[W_DENSE]
+    weight = W[W_WEIGHT]
+    nfree = _free_weights(m, weight)
     t = t0
     h = info[I_H]
     nout = 0
@@ -294,14 +306,13 @@ def _dopri5_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, o
                 for j in range(7):
                     r5 += DP_D[j] * K[j, i]
                 yo[i] = y[i] + th * (r2 + th1 * (r3 + th * (r4 + th1 * h * r5)))
-            projected_sample(m, ws, uf, um, t_out[nout], yo, nout, out_y, out_qdd, out_reac)
-            nfev += 1
+            write_sample(m, ws, um, t_out[nout], yo, out_y[nout])
             nout += 1
         for i in range(ny):
             y[i] = yt[i]
             K[0, i] = K[last, i]
         t = t_new
-        status = after_step(m, ws, uf, um, t, y, -1, out_y, out_qdd, out_reac, info)
+        status = after_step(m, ws, um, t, y, info)
         if status != OK:
             break
         h = h_next
@@ -311,8 +322,7 @@ def _dopri5_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, o
     info[I_FSAL] = 1.0 if have_k0 else 0.0
 
 
-def _dop853_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, out_y,
-                  out_qdd, out_reac, info):
+def _dop853_chunk(m, ws, uf, um, y, K, W, t0, t_out, rtol, atol, hmax, max_steps, out_y, info):
     """Adaptive Dormand–Prince 8(5,3) from ``t0`` [s] through the output times ``t_out``
     (> t0) with the 7th-order dense output of Hairer's DOP853.
 
@@ -329,10 +339,11 @@ def _dop853_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, o
     ny = y.size
     n_stages = 13
     last = n_stages - 1  # the FSAL stage
-    F = np.empty((7, ny))  # dense-output coefficients of the current step
-    yt = np.empty(ny)
-    yo = np.empty(ny)
-    weight, nfree = _free_weights(m, ny)
+    F = W[W_COEFF:]  # dense-output coefficients of the current step
+    yt = W[W_TRIAL]
+    yo = W[W_DENSE]
+    weight = W[W_WEIGHT]
+    nfree = _free_weights(m, weight)
     t = t0
     h = info[I_H]
     nout = 0
@@ -398,14 +409,13 @@ def _dop853_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, o
                 for r in range(6, -1, -1):  # Horner in θ and 1 − θ alternately
                     acc = (acc + F[r, i]) * (th if r % 2 == 0 else th1)
                 yo[i] = y[i] + acc
-            projected_sample(m, ws, uf, um, t_out[nout], yo, nout, out_y, out_qdd, out_reac)
-            nfev += 1
+            write_sample(m, ws, um, t_out[nout], yo, out_y[nout])
             nout += 1
         for i in range(ny):
             y[i] = yt[i]
             K[0, i] = K[last, i]
         t = t_new
-        status = after_step(m, ws, uf, um, t, y, -1, out_y, out_qdd, out_reac, info)
+        status = after_step(m, ws, um, t, y, info)
         if status != OK:
             break
         h = h_next
@@ -415,26 +425,17 @@ def _dop853_chunk(m, ws, uf, um, y, K, t0, t_out, rtol, atol, hmax, max_steps, o
     info[I_FSAL] = 1.0 if have_k0 else 0.0
 
 
-def _start(m, ws, uf, um, t, y, out_y, out_qdd, out_reac):
-    """The initial state: prescribed laws and unit quaternions imposed on y, then its sample
-    (state, accelerations, reactions) into row 0; returns the evaluation's status."""
-    return projected_sample(m, ws, uf, um, t, y, 0, out_y, out_qdd, out_reac)
-
-
 def _embedded_signature(M, W):
     """The numba signature of the adaptive chunks for model-array type M and workspace type W."""
-    return types.void(M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, F2, types.float64, F1,
-                      types.float64, types.float64, types.float64, types.int64, F2, F2, F2, F1)
+    return types.void(M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, F2, F2, types.float64, F1,
+                      types.float64, types.float64, types.float64, types.int64, F2, F1)
 
 
 #: Classic fixed-step RK4 over one chunk of output samples.
 RK4 = Kernel("rk4", _rk4_chunk, lambda M, W: types.void(
-    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, types.float64, types.float64, types.int64,
-    types.int64, F2, F2, F2, F1))
+    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, F2, F2, types.float64, types.float64,
+    types.int64, types.int64, F2, F1), hot=True)
 #: Dormand–Prince 5(4) with error control and dense output over one chunk.
-DOPRI5 = Kernel("dopri5", _dopri5_chunk, _embedded_signature)
+DOPRI5 = Kernel("dopri5", _dopri5_chunk, _embedded_signature, hot=True)
 #: Dormand–Prince 8(5,3) with error control and dense output over one chunk.
-DOP853 = Kernel("dop853", _dop853_chunk, _embedded_signature)
-#: The initial projection and sample (:func:`_start`).
-START = Kernel("start", _start, lambda M, W: types.int64(
-    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, types.float64, F1, F2, F2, F2))
+DOP853 = Kernel("dop853", _dop853_chunk, _embedded_signature, hot=True)

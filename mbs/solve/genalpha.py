@@ -24,15 +24,17 @@ import numpy as np
 from numba import njit, types
 
 from ..base.codes import NEWTON_FAILED, NON_FINITE, OK, SINGULAR_MASS
+from ..base.jit import hot
 from ..base.signatures import USER_FORCE_TYPE, USER_MOTION_TYPE
 from ..core.entry import F1, F2, Kernel
 from ..core.kernels import project_state, state_derivative
-from .chunk import I_BAD, I_BUDGET, I_DONE, I_JAC, end_chunk, first_non_finite, record
+from .chunk import I_BAD, I_BUDGET, I_DONE, I_JAC, end_chunk, first_non_finite
 
 
-@njit(cache=True)
+@hot()
 def _rhs_once(m, ws, t, y, dy, uf, um):
-    """One right-hand-side evaluation (the inlined kernel appears once in this function)."""
+    """One right-hand-side evaluation (the inlined kernel appears once in this function;
+    ``hot``, so that a call costs no reference counting of the model's arrays)."""
     return state_derivative(m, ws, t, y, dy, uf, um)
 
 
@@ -55,7 +57,7 @@ def _advance(y, out, x, qdd, acc, fv, qmap, nq, h, am, af, gam, beta, accept):
 
 
 def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_inf,
-                    newton_tol, max_newton, out_y, out_qdd, out_reac, info, jac):
+                    newton_tol, max_newton, out_y, info, jac):
     """``nsteps`` generalized-α steps of ``h`` [s] from ``t0`` [s]; outputs every ``out_every``
     steps.
 
@@ -177,8 +179,8 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
             status = NON_FINITE
             break
         if done % out_every == 0:
-            record(m, ws, uf, um, t, y, nout, out_y, out_qdd, out_reac)
-            nfev += 1
+            for i in range(ny):  # the state only: q̈ and reactions from chunk.SAMPLES
+                out_y[nout, i] = y[i]
             nout += 1
     end_chunk(info, status, nout, done - start, nfev, t)
     info[I_DONE] = done
@@ -188,4 +190,4 @@ def _genalpha_chunk(m, ws, uf, um, y, qdd, acc, t0, h, nsteps, out_every, rho_in
 #: Generalized-α over one chunk of output samples.
 GENALPHA = Kernel("genalpha", _genalpha_chunk, lambda M, W: types.void(
     M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, F1, F1, types.float64, types.float64,
-    types.int64, types.int64, types.float64, types.float64, types.int64, F2, F2, F2, F1, F2))
+    types.int64, types.int64, types.float64, types.float64, types.int64, F2, F1, F2))

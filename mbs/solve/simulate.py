@@ -20,7 +20,7 @@ from ..base.codes import (
 )
 from ..base.errors import ModelError
 from ..core.compiled import CompiledModel
-from ..core.entry import EVALUATE, RHS, entry_point, user_functions
+from ..core.entry import PROJECT_SOLVE, RHS, SAMPLES, SOLVE, entry_point, user_functions
 from .chunk import (
     I_BAD,
     I_BUDGET,
@@ -36,13 +36,17 @@ from .chunk import (
     I_T,
     INFO_SIZE,
 )
-from .explicit import DOP853, DOPRI5, RK4, START
+from .explicit import DOP853, DOPRI5, RK4, SCRATCH_ROWS, STAGE_ROWS
 from .genalpha import GENALPHA
 from .result import Result
 
 METHODS = ("dopri5", "dop853", "rk4", "genalpha", "RK45", "DOP853", "LSODA", "Radau", "BDF")
 #: The default of ``simulate(max_samples=...)``: the most output samples a run may allocate.
 MAX_SAMPLES = 10_000_000
+#: The default relative and absolute tolerances of the adaptive methods: engineering accuracy
+#: (the rotor_column run-up's Ω(20 s) within 1e-4 rad/s of a tight reference with dopri5).
+RTOL = 1e-6
+ATOL = 1e-8
 
 
 class _Progress:
@@ -168,8 +172,8 @@ def simulate(
     *,
     method: str = "dopri5",
     dt_out: float | None = None,
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
+    rtol: float = RTOL,
+    atol: float = ATOL,
     h: float | None = None,
     max_step: float = np.inf,
     max_steps: int = 50_000_000,
@@ -182,6 +186,7 @@ def simulate(
     rho_inf: float = 0.8,
     newton_tol: float = 1e-10,
     max_newton: int = 8,
+    accelerations: bool = True,
     on_samples: Callable[[float, Callable[[], Result]], None] | None = None,
 ) -> Result:
     """Integrate ``model`` (an :class:`mbs.Model` or compiled model) from ``t0`` to ``t_end`` [s].
@@ -194,9 +199,19 @@ def simulate(
     or "genalpha" (implicit generalized-α, fixed step ``h``, spectral radius ``rho_inf``,
     Newton tolerance ``newton_tol`` on q̈ relative to 1 + |q̈|, at most ``max_newton``
     iterations per step) for stiff models.
-    Output every ``dt_out`` [s] (default (t_end − t0)/1000). The result's ``status`` is 0 when
-    the end was reached, 1 when interrupted (Ctrl-C), −1 on failure (non-finite state, singular
-    mass matrix, too many steps); all samples computed before a stop are kept. The numba
+    Tolerances of the adaptive methods: ``rtol`` (default 1e-6) and ``atol`` (default 1e-8),
+    engineering accuracy (the rotor_column run-up's rotor speed at 20 s within 1e-4 rad/s of
+    a tight-tolerance run); pass tighter ones for reference solutions.
+    Output every ``dt_out`` [s] (default (t_end − t0)/1000). The samples' q and q̇ come from
+    the integrator's dense output (dopri5: its 4th-order interpolant, dop853: its 7th-order
+    one; the fixed-step methods sample at their steps), at no cost in evaluations; with
+    ``accelerations`` (the default) their q̈ and the reactions of the prescribed coordinates
+    are evaluated after the integration, one evaluation per sample (counted in
+    ``result.meta["sample_evaluations"]``, not in ``result.nfev``, which counts the
+    integrator's own); ``accelerations=False`` leaves them NaN but at the initial sample.
+    The result's ``status`` is 0 when the end was reached, 1 when interrupted (Ctrl-C), −1 on
+    failure (non-finite state, singular mass matrix, too many steps); all samples computed
+    before a stop are kept. The numba
     methods run in ``chunks`` chunks of output samples, each in calls of a step budget set so
     that a call lasts ~0.15 s: Ctrl-C, acting between calls, answers within about that time;
     the budget changes no step and no result.
@@ -271,8 +286,20 @@ def simulate(
     out_y = np.full((nt, ny), np.nan)
     out_qdd = np.full((nt, a.nv), np.nan)
     out_reac = np.full((nt, a.presc_v.size), np.nan)
+    samples_kernel = entry_point(cm, SAMPLES)
     # prescribed laws and unit quaternions imposed on y, and its sample into row 0
-    status0 = entry_point(cm, START)(a, ws, uf, um, t0, y, out_y, out_qdd, out_reac)
+    out_y[0] = y
+    status0 = samples_kernel(a, ws, uf, um, t_grid, out_y, out_qdd, out_reac, 0, 1,
+                             PROJECT_SOLVE)
+    y[:] = out_y[0]
+    evaluated = [1]  # samples whose accelerations and reactions are in out_qdd, out_reac
+
+    def evaluate_up_to(n: int) -> None:
+        """The accelerations and reactions of the samples before n, one evaluation each."""
+        if accelerations and n > evaluated[0]:
+            samples_kernel(a, ws, uf, um, t_grid, out_y, out_qdd, out_reac, evaluated[0], n,
+                           SOLVE)
+            evaluated[0] = n
     info = np.zeros(INFO_SIZE)
     wall0 = time.perf_counter()
     prog = _Progress(progress, f"[mbs] {cm.name}", t_end)
@@ -282,8 +309,9 @@ def simulate(
     def result(n: int, status: int, message: str, partial: bool = False) -> Result:
         """The first ``n`` samples as a Result (copies)."""
         nq = a.nq
+        evaluate_up_to(n)
         meta = {"model": cm.name, "method": method, "rtol": rtol, "atol": atol,
-                "params": _jsonable(cm.params)}
+                "params": _jsonable(cm.params), "sample_evaluations": evaluated[0]}
         if partial:
             meta["partial"] = True
         return Result(
@@ -319,8 +347,9 @@ def simulate(
             info[I_H] = min(1e-3 * span, max_step, span / n_out)
             chunk_kernel = entry_point(cm, DOP853 if method == "dop853" else DOPRI5)
         bounds = np.unique(np.linspace(1, nt, min(chunks, nt - 1) + 1).astype(int))
-        if method in ("dopri5", "dop853"):
-            stages = np.empty((16 if method == "dop853" else 7, ny))
+        if method in ("dopri5", "dop853", "rk4"):
+            stages = np.empty((STAGE_ROWS[method], ny))
+            scratch = np.empty((SCRATCH_ROWS[method], ny))
         budget = _CallBudget(info)
         try:
             for c0, c1 in zip(bounds[:-1], bounds[1:], strict=False):
@@ -331,23 +360,22 @@ def simulate(
                     budget.start()
                     if method == "rk4":
                         nsteps = (c1 - c0) * per_out
-                        chunk_kernel(a, ws, uf, um, y, t_grid[c0 - 1], h_step, nsteps, per_out,
-                                     out_y[c0:c1], out_qdd[c0:c1], out_reac[c0:c1], info)
+                        chunk_kernel(a, ws, uf, um, y, stages, scratch, t_grid[c0 - 1], h_step,
+                                     nsteps, per_out, out_y[c0:c1], info)
                         filled = c0 + int(info[I_NOUT])
                         done = info[I_DONE] >= nsteps
                     elif method == "genalpha":
                         nsteps = (c1 - c0) * per_out
                         chunk_kernel(a, ws, uf, um, y, ga_qdd, ga_acc, t_grid[c0 - 1], h_step,
                                      nsteps, per_out, float(rho_inf), float(newton_tol),
-                                     int(max_newton), out_y[c0:c1], out_qdd[c0:c1],
-                                     out_reac[c0:c1], info, ga_jac)
+                                     int(max_newton), out_y[c0:c1], info, ga_jac)
                         filled = c0 + int(info[I_NOUT])
                         done = info[I_DONE] >= nsteps
                     else:
                         k = filled  # the first sample this call writes
-                        chunk_kernel(a, ws, uf, um, y, stages, t_call, t_grid[k:c1], rtol, atol,
-                                     float(max_step), int(max_steps - info[I_STEPS]),
-                                     out_y[k:c1], out_qdd[k:c1], out_reac[k:c1], info)
+                        chunk_kernel(a, ws, uf, um, y, stages, scratch, t_call, t_grid[k:c1],
+                                     rtol, atol, float(max_step),
+                                     int(max_steps - info[I_STEPS]), out_y[k:c1], info)
                         filled = k + int(info[I_NOUT])
                         t_call = float(info[I_T])
                         done = filled == c1
@@ -367,7 +395,7 @@ def simulate(
                                   f"{filled} samples computed so far are kept.")
     else:
         status, message, filled, nfev = _solve_ivp(cm, ws, uf, um, y, t_grid, method, rtol,
-                                                   atol, max_step, out_y, out_qdd, out_reac)
+                                                   atol, max_step, out_y)
         info[I_NFEV] = nfev
     prog.close()
     return result(filled, status, message)
@@ -405,11 +433,11 @@ def _failure_message(cm: CompiledModel, code: int, t: float, info) -> str:
     return f"Integration failed with code {code} at t = {t:.6g} s."
 
 
-def _solve_ivp(cm, ws, uf, um, y0, t_grid, method, rtol, atol, max_step, out_y, out_qdd,
-               out_reac):
-    """Bridge to ``scipy.integrate.solve_ivp`` on the same compiled right-hand side."""
+def _solve_ivp(cm, ws, uf, um, y0, t_grid, method, rtol, atol, max_step, out_y):
+    """Bridge to ``scipy.integrate.solve_ivp`` on the same compiled right-hand side; the
+    states of the samples into ``out_y`` (their accelerations come afterwards, as for the
+    numba methods)."""
     a = cm.arrays
-    ev = entry_point(cm, EVALUATE)
     rhs = entry_point(cm, RHS)
     dy = np.empty_like(y0)
 
@@ -421,11 +449,6 @@ def _solve_ivp(cm, ws, uf, um, y0, t_grid, method, rtol, atol, max_step, out_y, 
     sol = solve_ivp(fun, (t_grid[0], t_grid[-1]), y0, method=method, t_eval=t_grid,
                     rtol=rtol, atol=atol, max_step=max_step)
     n = sol.t.size
-    for k in range(n):
-        yk = np.ascontiguousarray(sol.y[:, k])
-        ev(a, ws, uf, um, float(sol.t[k]), yk)
-        out_y[k] = yk
-        out_qdd[k] = ws.qdd
-        out_reac[k] = ws.reaction
+    out_y[:n] = sol.y.T
     status = 0 if sol.status == 0 else -1
     return status, sol.message, max(n, 1), sol.nfev

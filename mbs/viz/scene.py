@@ -454,6 +454,9 @@ def _prepare_view(cm, result, scale, speed, max_fps, traces):
             f"{k} ×{float(v):g}" for k, v in scale.items()) + ")"
     else:
         text = f" — displacements ×{float(scale):g}" if float(scale) != 1.0 else ""
+    if keys.indices.size < t.size:
+        notes = [*notes, f"{keys.indices.size} of {t.size} samples shown, at most "
+                         f"{float(max_fps):g} frames/s"]
     text += "".join(f" — {note}" for note in notes + clip_notes)
     options = {"speed": speed, "max_fps": max_fps, "grid": False, "axes": False,
                "trace_color": TRACE_COLOR}
