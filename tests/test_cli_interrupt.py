@@ -18,12 +18,12 @@ HANG = 60.0
 WRAPPER = """
 import signal, sys
 signal.signal(signal.SIGINT, signal.default_int_handler)
-import mbs.app.runner as runner
-_simulate = runner.simulate
+import mbs.solve.simulate as engine
+_simulate = engine.simulate
 def simulate(*args, **kwargs):
     print("test: simulating", file=sys.stderr, flush=True)
     return _simulate(*args, **kwargs)
-runner.simulate = simulate
+engine.simulate = simulate
 from mbs.__main__ import main
 sys.exit(main())
 """

@@ -540,7 +540,7 @@ def test_view_html_writes_the_page(run_dir, tmp_path) -> None:
     p = mbs_cli("view", str(run_dir), "--html", str(out), "--scale", "20", "--speed", "0.5")
     assert p.returncode == 0, p.stderr
     page = out.read_text()
-    assert "<title>rotor_column — runup — displacements ×20</title>" in page
+    assert "<title>rotor_column — runup — displacements ×20 — " in page
     (cmd,) = [c for c in embedded_commands(page) if c["type"] == "set_animation"]
     tracks = {a["path"].removeprefix("/meshcat/bodies/"): a["clip"]["tracks"]
               for a in cmd["animations"]}

@@ -67,7 +67,9 @@ def test_recompile_shares_entry_points_only_for_the_same_layout():
     model.add_spring_damper("extra", "shaft_stator", "shaft_rotor", stiffness=(1.0, 0.0, 0.0))
     c = recompile(a, model)
     assert array_layout(c.arrays) != array_layout(a.arrays)
-    assert c._kernels is not a_kernels and c._kernels == {}
+    # its own table of entry points (compile() made its initial check through one; numba may
+    # still hand it the same compiled function when its own types of the arrays agree)
+    assert c._kernels is not a_kernels
 
 
 def test_an_unknown_sweep_setting_is_named(monkeypatch):

@@ -34,8 +34,7 @@ import numpy as np
 from ..base.errors import ModelError
 from ..base.files import staged_directory, write_json_atomic
 from ..base.parameters import has_unit, is_flag, is_integer
-from ..excitation.ground import base_loads
-from ..solve.simulate import ATOL, METHODS, RTOL
+from ..solve.defaults import ATOL, METHODS, RTOL
 from .registry import ModelLoadError, list_models, load_model, model_label, resolve_parameters
 from .runner import (
     INTERRUPTED,
@@ -247,6 +246,8 @@ def cmd_run(args) -> int:
         reactions[name] = float(np.nanmax(np.abs(result.reactions[:, k])))
     moving_base = any(n.startswith("ground_") for n in cm.body_names)
     if moving_base and result.t.size > 1 and not interrupted:
+        from ..excitation.ground import base_loads  # the engine is loaded by now
+
         loads = base_loads(cm, result)
         figures = {**figures,
                    "peak_base_shear": np.abs(loads["shear"]).max(axis=0).tolist(),

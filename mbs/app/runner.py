@@ -11,14 +11,16 @@ import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..base.files import output_directory_problem
-from ..core.compiled import CompiledModel, recompile
 from ..solve.result import Result
-from ..solve.simulate import simulate
 from .registry import model_label, model_source, resolve_parameters
+
+if TYPE_CHECKING:  # the engine loads on the first run, not with the command line
+    from ..core.compiled import CompiledModel
 
 #: The status of a :class:`mbs.Result` whose simulation was interrupted (Ctrl-C), or of the
 #: partial result of a checkpoint (its ``meta["partial"]`` is True).
@@ -224,6 +226,10 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     the module has no summary, the result has a single sample or its simulation was
     interrupted: status :data:`INTERRUPTED`, when what is left of the run should end soon).
     """
+    # imported here: `mbs --help` and the argument checks answer before numba loads
+    from ..core.compiled import recompile
+    from ..solve.simulate import simulate
+
     scenario = scenario_name(module, scenario)
     params = resolve_parameters(module, dict(params), scenario)
     t_end = end_time(module, scenario, t_end)

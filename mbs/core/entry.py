@@ -55,9 +55,8 @@ _COMPILED: dict = {}
 #: cache takes a fraction of it): stderr then says so, once per process.
 COMPILE_NOTICE_AFTER = 1.0
 #: The line stderr shows while numba compiles the kernels on their first use.
-COMPILE_NOTICE = ("[mbs] compiling the engine's numba kernels on their first use (about "
-                  "half a minute on 2 cores, longer with flexible bodies; cached for later "
-                  "runs) ...")
+COMPILE_NOTICE = ("[mbs] compiling the engine's numba kernels on their first use, once (about "
+                  "a minute on 2 cores, more with flexible bodies; cached for later runs) ...")
 _NOTICE = {"shown": False}
 
 

@@ -36,17 +36,10 @@ from .chunk import (
     I_T,
     INFO_SIZE,
 )
+from .defaults import ATOL, MAX_SAMPLES, METHODS, RTOL
 from .explicit import DOP853, DOPRI5, RK4, SCRATCH_ROWS, STAGE_ROWS
 from .genalpha import GENALPHA
 from .result import Result
-
-METHODS = ("dopri5", "dop853", "rk4", "genalpha", "RK45", "DOP853", "LSODA", "Radau", "BDF")
-#: The default of ``simulate(max_samples=...)``: the most output samples a run may allocate.
-MAX_SAMPLES = 10_000_000
-#: The default relative and absolute tolerances of the adaptive methods: engineering accuracy
-#: (the rotor_column run-up's Ω(20 s) within 1e-4 rad/s of a tight reference with dopri5).
-RTOL = 1e-6
-ATOL = 1e-8
 
 
 class _Progress:
