@@ -17,6 +17,10 @@ signatures) → ``flex`` (flexible bodies) → ``core`` (builder, compile, kerne
 import importlib
 import sys
 
+from . import _kernel_cache
+
+_kernel_cache.configure()  # before numba loads: a cache directory per version of the kernels
+
 #: The public names and the modules that define them, imported on first use, so that
 #: ``import mbs`` is quick (the command line answers Ctrl-C and ``--help`` before numba loads).
 _EXPORTS = {

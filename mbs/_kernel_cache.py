@@ -1,0 +1,53 @@
+"""Where numba caches the engine's compiled kernels: a directory per version of the kernels'
+source, so that a changed kernel is never run from a stale cache.
+
+numba keys a cached function by the source file of that function only. A kernel that inlines
+another one from a different file (the assembly inlines the flexible-body kernels) keeps the
+machine code of the old callee after the callee's file changes — with a changed array layout
+that would compute wrong numbers without a word. So the cache directory is
+``<base>/kernels-<hash>``, the hash taken over the contents of every module of ``mbs`` that
+defines numba code; ``<base>`` is ``NUMBA_CACHE_DIR`` when set, else the user's cache folder
+(``$XDG_CACHE_HOME`` or ``~/.cache``) ``/mbs/numba``. This runs when ``mbs`` is imported,
+before numba is; when numba was imported first, its configuration is left as it is.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+from pathlib import Path
+
+#: The text by which a module is known to define numba code: it imports numba, or decorates
+#: with the engine's ``hot``.
+_MARKERS = (b"from numba", b"import numba", b"@hot")
+
+
+def kernel_source_hash(root: Path) -> str:
+    """The first 16 hex digits of the SHA-256 of the numba-bearing modules under ``root``
+    (their relative paths and contents, in sorted order)."""
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        data = path.read_bytes()
+        if any(m in data for m in _MARKERS):
+            digest.update(path.relative_to(root).as_posix().encode())
+            digest.update(data)
+    return digest.hexdigest()[:16]
+
+
+def configure() -> None:
+    """Point ``NUMBA_CACHE_DIR`` at the directory of this version of the kernels."""
+    if "numba" in sys.modules or os.environ.get("MBS_KERNEL_CACHE_SET"):
+        return
+    base = os.environ.get("NUMBA_CACHE_DIR")
+    if not base:
+        home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"),
+                                                                ".cache")
+        base = os.path.join(home, "mbs", "numba")
+    try:
+        stamp = kernel_source_hash(Path(__file__).resolve().parent)
+    except OSError:  # an unreadable installation: numba's own default
+        return
+    os.environ["NUMBA_CACHE_DIR"] = os.path.join(base, f"kernels-{stamp}")
+    # worker processes inherit the environment: they must not nest another level
+    os.environ["MBS_KERNEL_CACHE_SET"] = "1"
