@@ -1,8 +1,11 @@
 """Cost of a right-hand-side evaluation of a free-floating modal flexible body.
 
-The inertia invariants make the cost independent of the node count: compare 10 and 1000 nodes
-at equal modes, and report 4, 8 and 16 modes. Each figure is the wall time of a fixed-step RK4
-run divided by its evaluations (after JIT warm-up), best of 3.
+The inertia invariants make the cost independent of the node count (10 and 1000 nodes at equal
+modes), and the body kernels are matrix–vector products in the modes (``mbs.flex.kernels``,
+"Cost per call"). Rows for 1, 2, 4, 8, 16 and 32 modes on 10 and 1000 nodes run side by side
+in one process: each figure is the wall time of a fixed-step RK4 run divided by its evaluations
+(after JIT warm-up), the best of ``repeat`` rounds that each run every row once, in turn. The
+ratio of 32 to 8 modes is printed per node count.
 
     python -m benchmarks.bench_flexible
 """
@@ -14,13 +17,19 @@ import numpy as np
 import mbs
 from mbs.flex.flexible import flexible_body
 
-from .common import best_of, machine, table
+from .common import machine, table, time_rows
+
+MODES = (1, 2, 4, 8, 16, 32)
+NODES = (10, 1000)
+T_END = 0.25  # simulated time of one timed run [s]
+H = 1e-3      # RK4 step [s]
 
 
 def body(n_nodes: int, ne: int, seed: int = 0):
+    """A random beam along body x (stiffening applies) with ``n_nodes`` nodes, ``ne`` modes."""
     rng = np.random.default_rng(seed)
     positions = np.zeros((n_nodes, 3))
-    positions[:, 0] = np.linspace(0.0, 10.0, n_nodes)  # a beam along x: stiffening applies
+    positions[:, 0] = np.linspace(0.0, 10.0, n_nodes)
     return flexible_body(
         "body", positions=positions,
         masses=rng.uniform(0.5, 2.0, n_nodes),
@@ -29,24 +38,47 @@ def body(n_nodes: int, ne: int, seed: int = 0):
         stiffness=np.diag(rng.uniform(50.0, 100.0, ne)), rayleigh=(0.0, 1e-3))
 
 
-def cost_per_evaluation(n_nodes: int, ne: int) -> tuple[float, int]:
+def floating_model(n_nodes: int, ne: int) -> mbs.CompiledModel:
+    """The body on a free joint, spinning, compiled."""
     m = mbs.Model("floating")
     m.add_flexible_body("body", body(n_nodes, ne), joint=mbs.Free(angular_velocity=(0.3, 0.2, 1)))
-    cm = m.compile()
-    run = lambda: mbs.simulate(cm, 1.0, method="rk4", h=1e-3, dt_out=0.1, progress=False)  # noqa: E731
-    r = run()
-    wall = best_of(run)
-    return wall / r.nfev * 1e6, r.nfev
+    return m.compile()
 
 
-def main():
-    rows = []
-    for n_nodes, ne in ((10, 8), (1000, 8), (50, 4), (50, 16)):
-        us, nfev = cost_per_evaluation(n_nodes, ne)
-        rows.append({"nodes": n_nodes, "modes": ne, "µs per evaluation": us, "evaluations": nfev})
-    print(f"free-floating flexible body, RK4 h = 1 ms for 1 s; {machine()}")
-    print(table(rows, ["nodes", "modes", "µs per evaluation", "evaluations"]))
-    return rows
+def _runner(cm: mbs.CompiledModel):
+    """A call that runs the fixed-step RK4 simulation of ``cm`` and returns its Result."""
+    def run() -> mbs.Result:
+        return mbs.simulate(cm, T_END, method="rk4", h=H, dt_out=T_END, progress=False)
+    return run
+
+
+def rows(repeat: int = 15) -> list[dict]:
+    """One timed row per (nodes, modes): ``"µs per evaluation"`` and ``"evaluations"``."""
+    out = []
+    for n_nodes in NODES:
+        for ne in MODES:
+            run = _runner(floating_model(n_nodes, ne))
+            out.append({"nodes": n_nodes, "modes": ne, "run": run, "evaluations": run().nfev})
+    time_rows(out, repeat)
+    for r in out:
+        r["µs per evaluation"] = r["wall [s]"] / r["evaluations"] * 1e6
+    return out
+
+
+def ratios(result: list[dict], high: int = 32, low: int = 8) -> dict[int, float]:
+    """Per node count, the cost of ``high`` modes over that of ``low`` modes."""
+    us = {(r["nodes"], r["modes"]): r["µs per evaluation"] for r in result}
+    return {n: us[n, high] / us[n, low] for n in NODES}
+
+
+def main(repeat: int = 15) -> list[dict]:
+    result = rows(repeat)
+    print(f"free-floating flexible body, RK4 h = {H * 1e3:g} ms for {T_END:g} s, best of "
+          f"{repeat} rounds; {machine()}")
+    print(table(result, ["nodes", "modes", "µs per evaluation", "evaluations"]))
+    print("32 modes / 8 modes: " + ", ".join(f"{v:.2f} ({n} nodes)"
+                                             for n, v in ratios(result).items()))
+    return result
 
 
 if __name__ == "__main__":

@@ -155,14 +155,92 @@ def test_packed_layout(rng):
     assert inv._fields == INVARIANT_FIELDS
     assert np.shares_memory(inv.P2, body.packed)
     assert inv.mass[0] == pytest.approx(body.masses.sum(), rel=1e-15)
-    # X_ij = Σ m Φ_i × Φ_j, written node by node
+    # X[:, i, j] = Σ m Φ_i × Φ_j and P2[:, :, i, j] = Σ m Φ_i Φ_jᵀ, written node by node
     X = np.zeros((3, 3, 3))
+    P2 = np.zeros((3, 3, 3, 3))
     for k in range(body.n_nodes):
         for i in range(3):
             for j in range(3):
-                X[i, j] += body.masses[k] * np.cross(body.phi[k, :, i], body.phi[k, :, j])
+                X[:, i, j] += body.masses[k] * np.cross(body.phi[k, :, i], body.phi[k, :, j])
+                P2[:, :, i, j] += body.masses[k] * np.outer(body.phi[k, :, i], body.phi[k, :, j])
     assert rel_err(inv.X, X) < RTOL
+    assert rel_err(inv.P2, P2) < RTOL
+    np.testing.assert_array_equal(inv.X, -inv.X.transpose(0, 2, 1))  # exactly antisymmetric
     assert not body.packed.flags.writeable
+
+
+@pytest.mark.parametrize("ne", [1, 2, 4, 8, 16, 32])
+def test_kernels_match_the_references_up_to_32_modes(rng, ne):
+    """M_b, h_b, gravity, −K_e η − D_e η̇ and −K_g η of a beam with 1…32 modes against the
+    node-by-node sums (reference_*) and K_e, D_e, at random states, to 1e-12 relative."""
+    tol = 1e-12
+    n_nodes = 12
+    nodes = random_nodes(rng, n_nodes, ne, beam=True)
+    body = flexible_body("blade", stiffness=random_spd(rng, ne, 1.0, 20.0), rayleigh=(0.1, 1e-3),
+                         stiffening=True, **nodes)
+    s, phi = nodes["positions"], nodes["phi"]
+    slope = np.diff(phi[:, 1:3, :], axis=0) / np.diff(s[:, 0])[:, None, None]
+    Ge = np.einsum("eci,ecj->eij", slope, slope) * np.diff(s[:, 0])[:, None, None]
+    for _ in range(3):
+        A, om, eta, etad = random_state(rng, ne)
+        Mb = np.full((6 + ne, 6 + ne), np.nan)
+        hb = np.full(6 + ne, np.nan)
+        flexible_body_terms(body.packed, ne, A, om, eta, etad, Mb, hb, WORK)
+        assert rel_err(Mb, reference_mass_matrix(body, A, eta)) < tol
+        assert rel_err(hb, reference_quadratic_velocity(body, A, om, eta, etad)) < tol
+        np.testing.assert_array_equal(Mb, Mb.T)
+        g = rng.normal(size=3) * 9.81
+        f = np.zeros(6 + ne)
+        add_gravity_force(body.packed, ne, A, eta, g, f, WORK)
+        assert rel_err(f, reference_gravity_force(body, A, eta, g)) < tol
+        f = np.zeros(6 + ne)
+        add_elastic_force(body.packed, ne, eta, etad, f)
+        assert rel_err(f[6:], -body.stiffness @ eta - body.damping @ etad) < tol
+        a0, alpha = rng.normal(size=3) * 9.81, rng.normal(size=3) * 2.0
+        Kg = reference_stiffening_matrix(s, nodes["masses"], np.arange(1, n_nodes), Ge, a0, alpha,
+                                         om)
+        f = np.zeros(6 + ne)
+        add_stiffening_force(body.packed, ne, a0, alpha, om, eta, f, WORK)
+        assert not f[:6].any()
+        assert rel_err(f[6:], -Kg @ eta) < tol
+
+
+def test_stiffening_weights_skip_only_what_adds_nothing(rng):
+    """Kw: a straight beam along x keeps Ka[0], Komega[1, 1], Komega[2, 2]; an offset beam the
+    ω̇ tensors too, with 2/0 for the equal pairs of Komega; given tensors with Komega[i, j] ≠
+    Komega[j, i] keep both. The force is −K_g η from all 15 tensors in every case."""
+    ne = 4
+    straight = random_nodes(rng, 8, ne, beam=True)
+    straight["positions"][:, 1:] = 0.0
+    offset = random_nodes(rng, 8, ne, beam=True)
+    K = random_spd(rng, ne, 1.0, 20.0)
+    Ka, Kal, Kom = (rng.normal(size=(3, ne, ne)), rng.normal(size=(3, ne, ne)),
+                    rng.normal(size=(3, 3, ne, ne)))
+    Kal[1] = 0.0
+    Kom[0, 1] = Kom[1, 0]
+    bodies = {"straight": flexible_body("blade", stiffness=K, **straight),
+              "offset": flexible_body("blade", stiffness=K, **offset),
+              "given": flexible_body("blade", stiffness=K, stiffening_tensors=(Ka, Kal, Kom),
+                                     **offset)}
+    expected = {"straight": [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1],
+                "given": [1, 1, 1, 1, 0, 1, 1, 2, 1, 0, 1, 1, 1, 1, 1]}
+    for name, body in bodies.items():
+        w = body.invariants.Kw
+        if name in expected:
+            np.testing.assert_array_equal(w, expected[name])
+        else:  # offset beam: Ka[0], Kalpha[1], Kalpha[2], Komega pairs 2/0 where non-zero
+            assert w[0] == 1 and not w[1:3].any() and w[3] == 0 and w[4] == w[5] == 1
+            for i in range(3):
+                for j in range(i + 1, 3):
+                    pair = (w[6 + 3 * i + j], w[6 + 3 * j + i])
+                    assert pair in ((2.0, 0.0), (0.0, 0.0))
+            assert (w[6:] == 2).sum() >= 1
+        for _ in range(3):
+            a0, alpha, om = rng.normal(size=(3, 3)) * [[9.81], [2.0], [3.0]]
+            eta = rng.normal(size=ne)
+            f = np.zeros(6 + ne)
+            add_stiffening_force(body.packed, ne, a0, alpha, om, eta, f, WORK)
+            assert rel_err(f[6:], -body.stiffening_matrix(a0, alpha, om) @ eta) < 1e-12
 
 
 # --------------------------------------------------------------------------------------------

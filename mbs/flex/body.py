@@ -20,6 +20,7 @@ from .invariants import (
     compute_invariants,
     node_load_stiffening,
     segment_geometric_stiffness,
+    stiffening_weights,
 )
 from .kernels import (
     INVARIANT_FIELDS,
@@ -410,7 +411,8 @@ def flexible_body(name: str, *, positions: ArrayLike, masses: ArrayLike, inertia
                                                                         1e-300):
             raise ModelError(f"flexible body '{name}': load_stiffening must be symmetric in "
                              "its last two axes")
-    inv.update(Ke=K, De=D, Ka=tensors[0], Kalpha=tensors[1], Komega=tensors[2])
+    inv.update(Ke=K, De=D, Ka=tensors[0], Kalpha=tensors[1], Komega=tensors[2],
+               Kw=stiffening_weights(*tensors))
     layout = invariant_layout(ne)
     packed = np.empty(layout["size"][0])
     for field in INVARIANT_FIELDS:

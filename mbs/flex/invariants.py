@@ -13,8 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..base.errors import ModelError
 
 __all__ = ["beam_stiffening_tensors", "compute_invariants", "lumped_mass_properties",
-           "node_load_stiffening",
-           "segment_geometric_stiffness"]
+           "node_load_stiffening", "segment_geometric_stiffness", "stiffening_weights"]
 
 
 def _skew_stack(v: NDArray) -> NDArray:
@@ -31,6 +30,11 @@ _EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
 _EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
 
 
+def _antisymmetric(X: NDArray) -> NDArray:
+    """``X`` (3, ne, ne) made exactly antisymmetric in its last two axes (round-off only)."""
+    return 0.5 * (X - X.transpose(0, 2, 1))
+
+
 def compute_invariants(masses: NDArray, positions: NDArray, inertias: NDArray, phi: NDArray,
                         psi: NDArray) -> dict[str, NDArray]:
     """The inertia shape integrals (:mod:`mbs.flex.kernels`), vectorized over the nodes."""
@@ -42,10 +46,10 @@ def compute_invariants(masses: NDArray, positions: NDArray, inertias: NDArray, p
         "c0": m @ s,
         "C1": np.einsum("k,kai->ai", m, phi),
         "Ct": np.einsum("k,kab,kbj->aj", m, _skew_stack(s), phi),
-        "X": np.einsum("k,abc,kbi,kcj->ija", m, _EPS, phi, phi),
+        "X": _antisymmetric(np.einsum("k,abc,kbi,kcj->aij", m, _EPS, phi, phi)),
         "P0": np.einsum("k,ka,kb->ab", m, s, s),
         "P1": np.einsum("k,ka,kbi->iab", m, s, phi),
-        "P2": np.einsum("k,kai,kbj->ijab", m, phi, phi),
+        "P2": np.einsum("k,kai,kbj->abij", m, phi, phi),
         "Jr": inertias.sum(axis=0),
         "JPsi": np.einsum("kab,kbj->aj", inertias, psi),
         "Me": 0.5 * (Me + Me.T),
@@ -139,3 +143,26 @@ def beam_stiffening_tensors(name: str, positions: ArrayLike, masses: ArrayLike,
     return (np.einsum("ie,epq->ipq", n_a, Ge), np.einsum("ie,epq->ipq", n_alpha, Ge),
             np.einsum("ije,epq->ijpq", n_omega, Ge))
 
+
+
+def stiffening_weights(Ka: NDArray, Kalpha: NDArray, Komega: NDArray) -> NDArray:
+    """Weights ``Kw`` (15,) of the stiffening tensors in the sum of the force kernel.
+
+    The tensors ``K_t`` are taken in storage order, ``Ka[0..2]``, ``Kalpha[0..2]``,
+    ``Komega[i, j]`` at ``t = 6 + 3i + j``, and the kernel forms
+    ``K_g·η = Σ_t Kw[t]·c_t·(K_t·η)`` with ``c_t`` = ``a0_i``, ``ω̇_i``, ``ω_i ω_j``
+    (:func:`mbs.flex.kernels.add_stiffening_force`). ``Kw[t]`` is 0 for an identically zero
+    tensor; for ``i < j`` with ``Komega[i, j]`` equal to ``Komega[j, i]`` (bit for bit) the
+    pair's weights are 2 and 0, since ``ω_i ω_j = ω_j ω_i``; every other weight is 1. The sum is
+    then that of all 15 tensors, and a beam along body ``x`` with ``s_y = s_z = 0`` costs three
+    tensor–vector products (``Ka[0]``, ``Komega[1, 1]``, ``Komega[2, 2]``) instead of 15.
+    """
+    tensors = [Ka[i] for i in range(3)] + [Kalpha[i] for i in range(3)]
+    tensors += [Komega[i, j] for i in range(3) for j in range(3)]
+    w = np.array([1.0 if np.any(t) else 0.0 for t in tensors])
+    for i in range(3):
+        for j in range(i + 1, 3):
+            a, b = 6 + 3 * i + j, 6 + 3 * j + i
+            if w[a] and np.array_equal(Komega[i, j], Komega[j, i]):
+                w[a], w[b] = 2.0, 0.0
+    return w

@@ -33,10 +33,10 @@ mass        (1,)              ``m = Σ m_k``                                    
 c0          (3,)              ``Σ m_k s_k``                                          kg·m
 C1          (3, ne)           ``Σ m_k Φ_k``                                          kg·m/η
 Ct          (3, ne)           ``Σ m_k s̃_k Φ_k`` (columns ``Σ m s × Φ_i``)            kg·m²/η
-X           (ne, ne, 3)       ``X_ij = Σ m_k Φ_k,i × Φ_k,j`` (``Σ m Φ̃_i Φ_j``)       kg·m²/η²
+X           (3, ne, ne)       ``X[:, i, j] = Σ m_k Φ_k,i × Φ_k,j`` (``Σ m Φ̃_i Φ_j``)  kg·m²/η²
 P0          (3, 3)            ``Σ m_k s_k s_kᵀ``                                     kg·m²
 P1          (ne, 3, 3)        ``P1_i = Σ m_k s_k Φ_k,iᵀ``                            kg·m²/η
-P2          (ne, ne, 3, 3)    ``P2_ij = Σ m_k Φ_k,i Φ_k,jᵀ``                         kg·m²/η²
+P2          (3, 3, ne, ne)    ``P2[:, :, i, j] = Σ m_k Φ_k,i Φ_k,jᵀ``                kg·m²/η²
 Jr          (3, 3)            ``Σ J_k`` (rotary inertias)                            kg·m²
 JPsi        (3, ne)           ``Σ J_k Ψ_k``                                          kg·m²/η
 Me          (ne, ne)          modal mass ``Σ m_k Φ_kᵀΦ_k + Ψ_kᵀ J_k Ψ_k``            kg·m²/η²
@@ -45,10 +45,34 @@ De          (ne, ne)          modal damping                                     
 Ka          (3, ne, ne)       stiffening per unit ``a0`` (``a0 = Aᵀ(R̈ − g)``)         Ke/(m/s²)
 Kalpha      (3, ne, ne)       stiffening per unit ``ω̇``                              Ke·s²
 Komega      (3, 3, ne, ne)    stiffening per unit ``ω_i·ω_j`` (symmetric in i, j)    Ke·s²
+Kw          (15,)             weights of the 15 stiffening tensors in the force      1
+                              kernel (:func:`~mbs.flex.invariants.stiffening_weights`)
 ==========  ================  =====================================================  =========
 
 (``η`` carries the unit its mode shapes give it: with mass-normalized modes ``Me = I`` and η is
-in √kg·m.)
+in √kg·m.) ``X_ij`` and ``P2_ij`` are ``X[:, i, j]`` and ``P2[:, :, i, j]``; ``X`` is stored
+exactly antisymmetric in ``i, j`` (``X_ji = −X_ij``). The engine's compiled kernels hold these
+kernels compiled in, and numba's cache does not see a change in this module: a change of the
+layout needs a fresh cache (``NUMBA_CACHE_DIR``).
+
+Cost per call
+-------------
+The ``O(ne²)`` work of a call is a set of products of ``ne × ne`` matrices with ``η`` or ``η̇``,
+each one pass over contiguous rows (the modal index contracted with the state is the last
+index of every field it touches):
+
+- ``T_i[a, b] = P1_i[b, a] + Σ_j P2[a, b, i, j]·η_j``: nine matrix–vector products, the nine
+  rows ``i`` in one pass over ``j``, from which ``P``, ``Q`` and ``h_η`` follow in ``O(ne)``
+  each (``h_η,i`` needs only ``Σ_ab W_ab T_i[a, b]``, ``W = ωωᵀ − |ω|² I``);
+- ``M_ωη[a, j] = Ct[a, j] + JPsi[a, j] − Σ_i X[a, j, i]·η_i`` and the Coriolis part of ``h_η``,
+  ``−2 Σ_a ω_a Σ_i X[a, j, i]·η̇_i`` (antisymmetry of ``X``): six;
+- ``K_e·η``, ``D_e·η̇``: two; ``K_g·η = Σ_t Kw[t]·c_t·(K_t·η)``: one per stiffening tensor of
+  non-zero weight (three for a straight beam along body ``x``, of the 15).
+
+That is ``(9 + 6 + 2)·ne²`` multiply–adds, and ``ne²`` more per stiffening tensor of non-zero
+weight: about ``(17 + 3)·ne²`` for a beam. These kernels are compiled with reassociation allowed
+(``fastmath={"reassoc", "contract"}``, no assumption on NaN or infinity), so that the compiler
+vectorizes the products; their results differ from the sums in sequential order by round-off.
 
 Kernels
 -------
@@ -100,22 +124,25 @@ __all__ = [
 
 #: Names of the packed invariant fields, in storage order (see the module docstring).
 INVARIANT_FIELDS = ("mass", "c0", "C1", "Ct", "X", "P0", "P1", "P2", "Jr", "JPsi", "Me", "Ke",
-                    "De", "Ka", "Kalpha", "Komega")
+                    "De", "Ka", "Kalpha", "Komega", "Kw")
 
 
 def _field_shapes(ne: int) -> tuple[tuple[int, ...], ...]:
-    return ((1,), (3,), (3, ne), (3, ne), (ne, ne, 3), (3, 3), (ne, 3, 3), (ne, ne, 3, 3),
+    return ((1,), (3,), (3, ne), (3, ne), (3, ne, ne), (3, 3), (ne, 3, 3), (3, 3, ne, ne),
             (3, 3), (3, ne), (ne, ne), (ne, ne), (ne, ne), (3, ne, ne), (3, ne, ne),
-            (3, 3, ne, ne))
+            (3, 3, ne, ne), (15,))
 
 
 #: Entries of the scratch vector ``work`` the hot-path kernels need.
 WORK_SIZE = 48
 
+#: Floating-point freedom of the kernels' matrix–vector products ("Cost per call").
+_FAST = {"reassoc", "contract"}
+
 
 @hot(inline="always")
 def _offsets(ne):
-    """Start offsets of the 16 packed fields and the total size (a 17-tuple)."""
+    """Start offsets of the 17 packed fields and the total size (an 18-tuple)."""
     n2 = ne * ne
     o2 = 4
     o3 = o2 + 3 * ne
@@ -131,7 +158,8 @@ def _offsets(ne):
     o13 = o12 + n2
     o14 = o13 + 3 * n2
     o15 = o14 + 3 * n2
-    return (0, 1, o2, o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15, o15 + 9 * n2)
+    o16 = o15 + 9 * n2
+    return (0, 1, o2, o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15, o16, o16 + 15)
 
 
 def invariant_layout(ne: int) -> dict[str, tuple[int, tuple[int, ...]]]:
@@ -141,7 +169,7 @@ def invariant_layout(ne: int) -> dict[str, tuple[int, tuple[int, ...]]]:
     layout = {name: (int(off[i]), shape)
               for i, (name, shape) in enumerate(zip(INVARIANT_FIELDS, _field_shapes(ne),
                                                     strict=True))}
-    layout["size"] = (int(off[16]), ())
+    layout["size"] = (int(off[17]), ())
     return layout
 
 
@@ -164,6 +192,7 @@ class Invariants(NamedTuple):
     Ka: NDArray
     Kalpha: NDArray
     Komega: NDArray
+    Kw: NDArray
 
 
 def unpack_invariants(packed: NDArray, ne: int) -> Invariants:
@@ -186,14 +215,23 @@ def _views(inv, ne):
     c0 = inv[o[1]:o[1] + 3]
     C1 = inv[o[2]:o[2] + 3 * ne].reshape((3, ne))
     Ct = inv[o[3]:o[3] + 3 * ne].reshape((3, ne))
-    X = inv[o[4]:o[4] + 3 * n2].reshape((ne, ne, 3))
+    X = inv[o[4]:o[4] + 3 * n2].reshape((3, ne, ne))
     P0 = inv[o[5]:o[5] + 9].reshape((3, 3))
     P1 = inv[o[6]:o[6] + 9 * ne].reshape((ne, 3, 3))
-    P2 = inv[o[7]:o[7] + 9 * n2].reshape((ne, ne, 3, 3))
+    P2 = inv[o[7]:o[7] + 9 * n2].reshape((3, 3, ne, ne))
     Jr = inv[o[8]:o[8] + 9].reshape((3, 3))
     JPsi = inv[o[9]:o[9] + 3 * ne].reshape((3, ne))
     Me = inv[o[10]:o[10] + n2].reshape((ne, ne))
     return inv[0], c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me
+
+
+@hot(inline="always")
+def _dot(row, x, n):
+    """``Σ_q row[q]·x[q]`` over ``q < n`` (vectorized where the caller allows reassociation)."""
+    acc = 0.0
+    for q in range(n):
+        acc += row[q] * x[q]
+    return acc
 
 
 @hot(inline="always")
@@ -203,12 +241,12 @@ def _cross_into(a, b, out):
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@hot()
+@hot(fastmath=_FAST)
 def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=True,
                         want_h=True):
     """``M_b(η)`` into ``Mb`` ((6+ne)²) and ``h_b(w, η)`` into ``hb`` (6+ne) from the packed
     invariants (:mod:`mbs.flex.flexible`, closed forms in the module docstring); ``O(ne²)`` per
-    call.
+    call: 15 matrix–vector products ("Cost per call" in the module docstring).
 
     Rows and columns ``[Ṙ (world); ω (body axes); η̇]``. ``want_mass`` / ``want_h`` skip the
     writing of either output (the skipped one is left untouched). ``work``: scratch of
@@ -219,41 +257,49 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
     S = work[0:3]
     P = work[3:12].reshape((3, 3))
     Q = work[12:21].reshape((3, 3))
-    Ti = work[21:30].reshape((3, 3))
-    v = work[30:33]  # C1·η̇
-    t1 = work[33:36]
-    t2 = work[36:39]
-    y = work[39:42]
+    W = work[21:30].reshape((3, 3))  # ωωᵀ − |ω|² I: h_η,i = ωᵀ T_i ω − |ω|² tr T_i + …
+    Ti = work[30:39].reshape((3, 3))  # Σ_j P2_ij η_j
+    v = work[39:42]  # C1·η̇
+    t1 = work[42:45]
+    t2 = work[45:48]
+    y = work[30:33]  # in the place of Ti, free after the pass over P2
+    om2 = omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2]
     for a in range(3):
-        acc = c0[a]
-        for i in range(ne):
-            acc += C1[a, i] * eta[i]
-        S[a] = acc
+        S[a] = c0[a] + _dot(C1[a], eta, ne)
+        for b in range(3):
+            W[a, b] = omega[a] * omega[b] - (om2 if a == b else 0.0)
     for a in range(3):
         for b in range(3):
             P[a, b] = P0[a, b]
             Q[a, b] = 0.0
-    om2 = omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2]
     for i in range(ne):
+        # T_i[a, b] = P1_i[b, a] + Σ_j P2[a, b, i, j]·η_j: the nine rows i in one pass over j
+        r00, r01, r02 = P2[0, 0, i], P2[0, 1, i], P2[0, 2, i]
+        r10, r11, r12 = P2[1, 0, i], P2[1, 1, i], P2[1, 2, i]
+        r20, r21, r22 = P2[2, 0, i], P2[2, 1, i], P2[2, 2, i]
+        s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
+        for j in range(ne):
+            e = eta[j]
+            s00 += r00[j] * e
+            s01 += r01[j] * e
+            s02 += r02[j] * e
+            s10 += r10[j] * e
+            s11 += r11[j] * e
+            s12 += r12[j] * e
+            s20 += r20[j] * e
+            s21 += r21[j] * e
+            s22 += r22[j] * e
+        Ti[0, 0], Ti[0, 1], Ti[0, 2] = s00, s01, s02
+        Ti[1, 0], Ti[1, 1], Ti[1, 2] = s10, s11, s12
+        Ti[2, 0], Ti[2, 1], Ti[2, 2] = s20, s21, s22
+        acc = 0.0
         for a in range(3):
             for b in range(3):
-                acc = P1[i, b, a]
-                for j in range(ne):
-                    acc += eta[j] * P2[i, j, a, b]
-                Ti[a, b] = acc
-        for a in range(3):
-            for b in range(3):
-                P[a, b] += eta[i] * (P1[i, a, b] + Ti[a, b])
-                Q[a, b] += etad[i] * Ti[a, b]
+                t = P1[i, b, a] + Ti[a, b]
+                P[a, b] += eta[i] * (P1[i, a, b] + t)
+                Q[a, b] += etad[i] * t
+                acc += W[a, b] * t
         if want_h:
-            # h_η,i = ωᵀ T_i ω − |ω|² tr T_i + 2 ω·Σ_j η̇_j X_ji
-            acc = -om2 * (Ti[0, 0] + Ti[1, 1] + Ti[2, 2])
-            for a in range(3):
-                for b in range(3):
-                    acc += omega[a] * Ti[a, b] * omega[b]
-            for j in range(ne):
-                acc += 2.0 * etad[j] * (omega[0] * X[j, i, 0] + omega[1] * X[j, i, 1]
-                                        + omega[2] * X[j, i, 2])
             hb[6 + i] = acc
     for a in range(3):  # P is symmetric: make it exactly so (Mb symmetric to the last bit)
         for b in range(a + 1, 3):
@@ -261,13 +307,10 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
             P[a, b] = pab
             P[b, a] = pab
     if want_mass:
-        n = 6 + ne
         trP = P[0, 0] + P[1, 1] + P[2, 2]
-        for r in range(n):
-            for c in range(n):
-                Mb[r, c] = 0.0
         for a in range(3):
-            Mb[a, a] = mass
+            for b in range(3):
+                Mb[a, b] = mass if a == b else 0.0
             # −A·S̃: (A S̃)[a, b] = Σ_c A[a, c] S̃[c, b]
             as0 = A[a, 1] * S[2] - A[a, 2] * S[1]      # column 0 of S̃ is (0, S2, −S1)
             as1 = -A[a, 0] * S[2] + A[a, 2] * S[0]     # column 1: (−S2, 0, S0)
@@ -281,25 +324,23 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
             for b in range(3):
                 Mb[3 + a, 3 + b] = (trP if a == b else 0.0) - P[a, b] + Jr[a, b]
             for j in range(ne):
-                acc = 0.0
-                for c in range(3):
-                    acc += A[a, c] * C1[c, j]
+                acc = A[a, 0] * C1[0, j] + A[a, 1] * C1[1, j] + A[a, 2] * C1[2, j]
                 Mb[a, 6 + j] = acc
                 Mb[6 + j, a] = acc
-                acc = Ct[a, j] + JPsi[a, j]
-                for i in range(ne):
-                    acc += eta[i] * X[i, j, a]
+                # M_ωη[a, j] = Ct + JPsi + Σ_i η_i X_ij[a] = Ct + JPsi − Σ_i X[a, j, i] η_i
+                acc = Ct[a, j] + JPsi[a, j] - _dot(X[a, j], eta, ne)
                 Mb[3 + a, 6 + j] = acc
                 Mb[6 + j, 3 + a] = acc
         for i in range(ne):
             for j in range(ne):
                 Mb[6 + i, 6 + j] = Me[i, j]
     if want_h:
+        for j in range(ne):  # h_η,j += 2 ω·Σ_i η̇_i X_ij = −2 Σ_a ω_a Σ_i X[a, j, i] η̇_i
+            hb[6 + j] -= 2.0 * (omega[0] * _dot(X[0, j], etad, ne)
+                                + omega[1] * _dot(X[1, j], etad, ne)
+                                + omega[2] * _dot(X[2, j], etad, ne))
         for a in range(3):
-            acc = 0.0
-            for i in range(ne):
-                acc += C1[a, i] * etad[i]
-            v[a] = acc
+            v[a] = _dot(C1[a], etad, ne)
         _cross_into(omega, S, t1)
         _cross_into(omega, t1, t2)            # ω × (ω × S)
         _cross_into(omega, v, t1)             # ω × (C1 η̇)
@@ -309,11 +350,9 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
             hb[a] = A[a, 0] * t2[0] + A[a, 1] * t2[1] + A[a, 2] * t2[2]
         # h_ω = −ω × (Pω) + 2 (tr Q ω − Q ω) + ω × (Jr ω + JPsi η̇)
         for a in range(3):
-            acc = 0.0
+            acc = _dot(JPsi[a], etad, ne)
             for b in range(3):
                 acc += (Jr[a, b] - P[a, b]) * omega[b]
-            for i in range(ne):
-                acc += JPsi[a, i] * etad[i]
             y[a] = acc
         _cross_into(omega, y, t1)
         trQ = Q[0, 0] + Q[1, 1] + Q[2, 2]
@@ -361,17 +400,14 @@ def add_gravity_force(inv, ne, A, eta, g, f, work):
         f[6 + i] += C1[0, i] * gb[0] + C1[1, i] * gb[1] + C1[2, i] * gb[2]
 
 
-@hot()
+@hot(fastmath=_FAST)
 def add_elastic_force(inv, ne, eta, etad, f):
     """Add the elastic and damping force ``−K_e η − D_e η̇`` into the modal rows ``f[6:]``."""
     o = _offsets(ne)
     K = inv[o[11]:o[11] + ne * ne].reshape((ne, ne))
     D = inv[o[12]:o[12] + ne * ne].reshape((ne, ne))
     for i in range(ne):
-        acc = 0.0
-        for j in range(ne):
-            acc += K[i, j] * eta[j] + D[i, j] * etad[j]
-        f[6 + i] -= acc
+        f[6 + i] -= _dot(K[i], eta, ne) + _dot(D[i], etad, ne)
 
 
 @hot(inline="always")
@@ -400,25 +436,31 @@ def stiffening_matrix(inv, ne, a0, alpha, omega, Kg):
             Kg[p, q] = acc
 
 
-@hot()
+@hot(fastmath=_FAST)
 def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
     """Add the geometric-stiffening force ``−K_g(a0, ω̇, ω)·η`` into the modal rows ``f[6:]``
-    (arguments as :func:`stiffening_matrix`; ``work``: scratch)."""
-    Ka, Kal, Kom = _stiffening_views(inv, ne)
-    c = work[0:9]
+    (arguments as :func:`stiffening_matrix`; ``work``: scratch).
+
+    ``K_g·η = Σ_t c_t·(K_t·η)`` over the 15 tensors ``K_t`` (``Ka[i]``, ``Kalpha[i]``,
+    ``Komega[i, j]``, stored one after the other) with ``c_t = Kw[t]·(a0_i, ω̇_i, ω_i ω_j)``: a
+    tensor of weight 0 (identically zero, or the transposed twin of a symmetric pair) costs
+    nothing ("Cost per call" in the module docstring).
+    """
+    o = _offsets(ne)
+    K = inv[o[13]:o[13] + 15 * ne * ne].reshape((15, ne, ne))
+    w = inv[o[16]:o[16] + 15]
+    c = work[0:15]
     for i in range(3):
+        c[i] = w[i] * a0[i]
+        c[3 + i] = w[3 + i] * alpha[i]
         for j in range(3):
-            c[3 * i + j] = omega[i] * omega[j]
-    for p in range(ne):
-        acc = 0.0
-        for q in range(ne):
-            k = 0.0
-            for i in range(3):
-                k += a0[i] * Ka[i, p, q] + alpha[i] * Kal[i, p, q]
-                for j in range(3):
-                    k += c[3 * i + j] * Kom[i, j, p, q]
-            acc += k * eta[q]
-        f[6 + p] -= acc
+            c[6 + 3 * i + j] = w[6 + 3 * i + j] * (omega[i] * omega[j])
+    for t in range(15):
+        ct = c[t]
+        if ct == 0.0:
+            continue
+        for p in range(ne):
+            f[6 + p] -= ct * _dot(K[t, p], eta, ne)
 
 
 @njit(cache=True)
