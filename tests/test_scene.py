@@ -643,8 +643,10 @@ def test_flexible_beam_drawn_deformed_follows_the_engine_kinematics(tmp_path) ->
     cm = model.compile()
     r = mbs.simulate(cm, 8.0, dt_out=0.05, progress=False)
     anim = scene.result_animation(cm, r, scale=1.0)
-    seg = anim.poses["body/beam/seg019"]
-    half = 0.5 * 10.0 / 20
+    ends = vo.flex_segment_nodes(21)  # the 21 nodes of the beam, 12 segments drawn
+    last = f"body/beam/seg{ends.size - 2:03d}"
+    seg = anim.poses[last]
+    half = 0.5 * 10.0 * (ends[-1] - ends[-2]) / 20
     tip_drawn = seg[:, :3, 3] + half * seg[:, :3, 2]
     ws = cm.new_workspace()
     ib = cm.body_index("tip_marker")
@@ -656,7 +658,7 @@ def test_flexible_beam_drawn_deformed_follows_the_engine_kinematics(tmp_path) ->
     assert np.abs(tip_drawn - tip_engine).max() < 0.02 * lag
     path = scene.export_result_html(cm, r, tmp_path / "beam.html", scale=1.0)
     (cmd,) = [c for c in embedded_commands(path.read_text()) if c["type"] == "set_animation"]
-    assert sum("body/beam/seg" in a["path"] for a in cmd["animations"]) == 20
+    assert sum("body/beam/seg" in a["path"] for a in cmd["animations"]) == ends.size - 1 == 12
 
 
 def test_mode_shape_animation_moves_along_the_eigenvector(tmp_path) -> None:

@@ -26,8 +26,9 @@ spring–damper names, with ``/`` written ``%2F``):
   most ``MAX_GROUND_CELLS`` cells a side, larger cells for a larger footprint), so that a
   diverged run still gets a ground.
 
-Flexible bodies are drawn deformed: one thin tube segment between consecutive nodes
-[``body/<b>/seg<k>``], over the user's visuals if it has any.
+Flexible bodies are drawn deformed: thin tube segments through their nodes (all of them, or
+``MAX_FLEX_SEGMENTS + 1`` spread evenly) [``body/<b>/seg<k>``], over the user's visuals if it
+has any.
 
 World frame: ``z`` up, metres.
 """
@@ -79,6 +80,10 @@ PALETTE: tuple[tuple[float, float, float], ...] = (
 )
 #: Number of rings drawn per spring–damper.
 SPRING_COILS = 12
+#: The most segments a flexible body is drawn with: a polyline through at most this many + 1
+#: of its nodes, evenly spread (every segment is an animated object of the page: 12 keep the
+#: NREL 5-MW's 20 s earthquake page a few MB, where one per element made it 15 MB).
+MAX_FLEX_SEGMENTS = 12
 #: Positions farther than this × the model size L from the origin (in any coordinate) are
 #: absurd — a diverged run: the scene clips them there and leaves them out of its bounds.
 MAX_EXTENT = 1e6
@@ -109,7 +114,8 @@ class Binding:
     local: np.ndarray | None = None
     spring: int = -1
     fraction: float = 0.0
-    node: int = -1  # a segment of flexible body ``body`` from node ``node`` to ``node + 1``
+    node: int = -1  # a segment of flexible body ``body`` from node ``node`` …
+    node_end: int = -1  # … to node ``node_end``
 
 
 @dataclass
@@ -120,6 +126,14 @@ class Scene:
     bindings: list[Binding | None]  # None: static (world coordinates)
     size: float  # model size L [m]
     spring_names: list[str]
+
+
+def flex_segment_nodes(n_nodes: int, limit: int = MAX_FLEX_SEGMENTS) -> np.ndarray:
+    """The nodes a flexible body of ``n_nodes`` nodes is drawn through: all of them, or
+    ``limit + 1`` spread evenly by index (the first and the last always)."""
+    if n_nodes - 1 <= limit:
+        return np.arange(n_nodes)
+    return np.unique(np.round(np.linspace(0, n_nodes - 1, limit + 1)).astype(int))
 
 
 def path_part(name: str) -> str:
@@ -398,19 +412,20 @@ def build_scene(cm) -> Scene:
         drawn += 1
         base = f"body/{path_part(name)}"
         if m.body_ne[b] > 0:
-            # a flexible body is drawn deformed: one tube segment between consecutive nodes
-            # (thin, over the user's rigid meshes if it has any)
+            # a flexible body is drawn deformed: tube segments between nodes, at most
+            # MAX_FLEX_SEGMENTS (thin, over the user's rigid meshes if it has any)
             nodes = cm.flexible[name].positions
             radius = max(0.01 * L, 0.02 * float(np.linalg.norm(np.ptp(nodes, axis=0))))
             if entries:
                 radius *= 0.3
-            for k in range(nodes.shape[0] - 1):
-                length = float(np.linalg.norm(nodes[k + 1] - nodes[k]))
+            ends = flex_segment_nodes(nodes.shape[0])
+            for k, (i, j) in enumerate(zip(ends[:-1], ends[1:])):
+                length = float(np.linalg.norm(nodes[j] - nodes[i]))
                 if length <= 0.0:
                     continue
                 seg = trimesh.creation.cylinder(radius=radius, height=length, sections=16)
                 objects.append(VisualObject(f"{base}/seg{k:03d}", seg, rgb))
-                bindings.append(Binding(body=b, node=k))
+                bindings.append(Binding(body=b, node=int(i), node_end=int(j)))
             if not entries:
                 continue
         if not entries:
@@ -454,7 +469,7 @@ def build_scene(cm) -> Scene:
         corners = trimesh.bounds.corners(o.mesh.bounds)
         if bnd is not None and bnd.node >= 0:
             nodes = cm.flexible[cm.body_names[bnd.body]].positions
-            corners = nodes[bnd.node:bnd.node + 2] @ A0[bnd.body].T + r0[bnd.body]
+            corners = nodes[[bnd.node, bnd.node_end]] @ A0[bnd.body].T + r0[bnd.body]
         elif bnd is not None:
             T = homogeneous(A0[bnd.body], r0[bnd.body]) @ bnd.local
             corners = corners @ T[:3, :3].T + T[:3, 3]

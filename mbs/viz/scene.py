@@ -314,7 +314,7 @@ def _posed(cm, scene: Scene, t: np.ndarray, q: np.ndarray, frames: np.ndarray, d
             if bnd.body not in node_world:
                 node_world[bnd.body] = _deformed_nodes(cm, bnd.body, qf, r, A)
             world = node_world[bnd.body]
-            pa, pb = world[:, bnd.node], world[:, bnd.node + 1]
+            pa, pb = world[:, bnd.node], world[:, bnd.node_end]
             T = np.zeros((nf, 4, 4))
             T[:, :3, :3] = _align_z(_directions(pb - pa))
             T[:, :3, 3] = 0.5 * (pa + pb)
