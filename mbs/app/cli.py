@@ -35,7 +35,13 @@ from ..base.errors import ModelError
 from ..base.files import staged_directory, write_json_atomic
 from ..base.parameters import has_unit, is_flag, is_integer
 from ..solve.defaults import ATOL, METHODS, RTOL
-from .registry import ModelLoadError, list_models, load_model, model_label, resolve_parameters
+from .registry import (
+    ModelLoadError,
+    load_model,
+    model_catalog,
+    model_label,
+    resolve_parameters,
+)
 from .runner import (
     INTERRUPTED,
     PARTIAL_FILE,
@@ -178,11 +184,9 @@ def model_help(module: ModuleType, analytic: bool = False, width: int = 100) -> 
 
 
 def cmd_models(args) -> int:
-    for name in list_models():
-        mod = load_model(name)
-        doc = (mod.__doc__ or "").strip().splitlines()[0] if mod.__doc__ else ""
+    for name, doc, scenarios in model_catalog():
         print(f"{name}: {doc}")
-        for sname, sc in mod.SCENARIOS.items():
+        for sname, sc in scenarios.items():
             print(f"    {sname:<16} {sc.get('description', '')} "
                   f"(t_end = {format_number(sc.get('t_end'))} s)")
     print("`mbs run MODEL --help` lists a model's parameters; `mbs run MODEL --scenario NAME` "

@@ -45,6 +45,7 @@ and the exception.
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import importlib
 import importlib.util
@@ -104,6 +105,77 @@ def list_models() -> list[str]:
         if _is_model(importlib.import_module(f"{MODEL_PACKAGE}.{info.name}")):
             names.append(info.name)
     return sorted(names)
+
+
+def _literal(node: ast.AST, names: dict) -> object:
+    """The value of a literal expression whose names are top-level literals of its module."""
+    class Names(ast.NodeTransformer):
+        def visit_Name(self, n: ast.Name) -> ast.AST:
+            if n.id not in names:
+                raise ValueError(n.id)
+            return ast.copy_location(ast.Constant(names[n.id]), n)
+
+    return ast.literal_eval(Names().visit(node))
+
+
+def _source_tables(path: Path) -> tuple[str, dict, set]:
+    """The docstring, the literal top-level assignments and the bound names of a module's
+    source (``SCENARIOS = {...}``, ``from .parameters import SCENARIOS``, ``def build``)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    values: dict = {}
+    bound: set = set()
+    for stmt in tree.body:
+        if isinstance(stmt, ast.Assign) and len(stmt.targets) == 1 and \
+                isinstance(stmt.targets[0], ast.Name):
+            bound.add(stmt.targets[0].id)
+            try:
+                values[stmt.targets[0].id] = _literal(stmt.value, values)
+            except (ValueError, TypeError, SyntaxError):
+                pass
+        elif isinstance(stmt, (ast.FunctionDef, ast.ClassDef)):
+            bound.add(stmt.name)
+        elif isinstance(stmt, ast.ImportFrom):
+            for alias in stmt.names:
+                bound.add(alias.asname or alias.name)
+                if stmt.level == 1 and stmt.module and alias.name == "SCENARIOS":
+                    other = path.parent / f"{stmt.module.replace('.', '/')}.py"
+                    if other.is_file():
+                        scen = _source_tables(other)[1].get("SCENARIOS")
+                        if scen is not None:
+                            values["SCENARIOS"] = scen
+    return ast.get_docstring(tree) or "", values, bound
+
+
+def model_catalog() -> list[tuple[str, str, dict]]:
+    """``(name, first line of its docstring, SCENARIOS)`` of every built-in model, sorted by
+    name. Read from the models' source without importing them where their scenarios are
+    literals (``mbs models`` then answers before the engine loads); a model whose source
+    does not state them so is imported."""
+    spec = importlib.util.find_spec(MODEL_PACKAGE)
+    if spec is None or not spec.submodule_search_locations:
+        return []
+    out = []
+    for info in pkgutil.iter_modules(spec.submodule_search_locations):
+        if info.name.startswith("_"):
+            continue
+        folder = Path(info.module_finder.path)
+        path = folder / info.name / "__init__.py" if info.ispkg else folder / f"{info.name}.py"
+        try:
+            doc, values, bound = _source_tables(path)
+        except (OSError, SyntaxError, UnicodeError):
+            doc, values, bound = "", {}, set()
+        if "SCENARIOS" in values and isinstance(values["SCENARIOS"], dict) and "build" in bound:
+            out.append((info.name, doc.strip().splitlines()[0] if doc.strip() else "",
+                        values["SCENARIOS"]))
+            continue
+        try:
+            module = importlib.import_module(f"{MODEL_PACKAGE}.{info.name}")
+        except Exception:  # a model that does not import is not listed, as in list_models
+            continue
+        if _is_model(module):
+            first = (module.__doc__ or "").strip().splitlines()
+            out.append((info.name, first[0] if first else "", module.SCENARIOS))
+    return sorted(out, key=lambda entry: entry[0])
 
 
 def _failure(name: str, exc: Exception) -> ModelImportError:
