@@ -31,6 +31,7 @@ TARGETS = {"rotor_column": 30.0, "wind_turbine": 60.0}
 _CHILD = r"""
 import json, sys, tempfile, time
 t_start = time.perf_counter()
+import mbs  # first, as `mbs run` does: it sets numba's cache directory and optimization level
 from numba.core import event
 from mbs.app.cli import main
 

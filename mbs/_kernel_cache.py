@@ -5,10 +5,12 @@ numba keys a cached function by the source file of that function only. A kernel 
 another one from a different file (the assembly inlines the flexible-body kernels) keeps the
 machine code of the old callee after the callee's file changes — with a changed array layout
 that would compute wrong numbers without a word. So the cache directory is
-``<base>/kernels-<hash>``, the hash taken over the contents of every module of ``mbs`` that
-defines numba code; ``<base>`` is ``NUMBA_CACHE_DIR`` when set, else the user's cache folder
-(``$XDG_CACHE_HOME`` or ``~/.cache``) ``/mbs/numba``. This runs when ``mbs`` is imported,
-before numba is; when numba was imported first, its configuration is left as it is.
+``<base>/kernels-<hash>-o<level>``, the hash taken over the contents of every module of
+``mbs`` that defines numba code and ``<level>`` numba's optimization level (``NUMBA_OPT``,
+default :data:`DEFAULT_OPT` here); ``<base>`` is ``NUMBA_CACHE_DIR`` when set, else the
+user's cache folder (``$XDG_CACHE_HOME`` or ``~/.cache``) ``/mbs/numba``. This runs when
+``mbs`` is imported, before numba is; when numba was imported first, its configuration is left
+as it is.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ import os
 import sys
 from pathlib import Path
 
+#: numba's optimization level for the engine when ``NUMBA_OPT`` is not set (see :func:`configure`).
+DEFAULT_OPT = 1
 #: The text by which a module is known to define numba code: it imports numba, or decorates
 #: with the engine's ``hot``.
 _MARKERS = (b"from numba", b"import numba", b"@hot")
@@ -48,6 +52,11 @@ def configure() -> None:
         stamp = kernel_source_hash(Path(__file__).resolve().parent)
     except OSError:  # an unreadable installation: numba's own default
         return
-    os.environ["NUMBA_CACHE_DIR"] = os.path.join(base, f"kernels-{stamp}")
+    # LLVM's optimization level 1 instead of numba's default 3: the first run's compile takes
+    # 14 % less (rotor_column 33.6 → 28.9 s cold on 2 cores), an evaluation 4–5 % more
+    # (benchmarks/bench_compile.py); NUMBA_OPT set by the user wins (3 for the last 5 %)
+    os.environ.setdefault("NUMBA_OPT", str(DEFAULT_OPT))
+    opt = os.environ["NUMBA_OPT"]
+    os.environ["NUMBA_CACHE_DIR"] = os.path.join(base, f"kernels-{stamp}-o{opt}")
     # worker processes inherit the environment: they must not nest another level
     os.environ["MBS_KERNEL_CACHE_SET"] = "1"

@@ -30,8 +30,13 @@ def test_the_hash_changes_with_a_kernel_and_not_with_other_code(tmp_path):
 
 def test_import_points_numba_at_a_directory_of_this_version(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "MBS_KERNEL_CACHE_SET"}
+    env.pop("NUMBA_OPT", None)
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "cache")
-    code = "import mbs, numba, os; print(numba.config.CACHE_DIR)"
+    code = "import mbs, numba, os; print(numba.config.CACHE_DIR, int(numba.config.OPT))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env=env, check=True).stdout.strip()
-    assert out == str(tmp_path / "cache" / f"kernels-{kernel_source_hash(PACKAGE)}")
+                         env=env, check=True).stdout.split()
+    assert out == [str(tmp_path / "cache" / f"kernels-{kernel_source_hash(PACKAGE)}-o1"), "1"]
+    env["NUMBA_OPT"] = "3"  # the user's choice wins, in a cache of its own
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=env, check=True).stdout.split()
+    assert out[0].endswith("-o3") and out[1] == "3"
