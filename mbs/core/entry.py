@@ -56,7 +56,8 @@ _COMPILED: dict = {}
 COMPILE_NOTICE_AFTER = 1.0
 #: The line stderr shows while numba compiles the kernels on their first use.
 COMPILE_NOTICE = ("[mbs] compiling the engine's numba kernels on their first use, once (about "
-                  "a minute on 2 cores, more with flexible bodies; cached for later runs) ...")
+                  "half a minute on 2 cores, a minute with flexible bodies; cached for later "
+                  "runs) ...")
 _NOTICE = {"shown": False}
 
 
