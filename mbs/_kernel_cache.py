@@ -22,20 +22,24 @@ from pathlib import Path
 
 #: numba's optimization level for the engine when ``NUMBA_OPT`` is not set (see :func:`configure`).
 DEFAULT_OPT = 1
-#: The text by which a module is known to define numba code: it imports numba, or decorates
-#: with the engine's ``hot``.
-_MARKERS = (b"from numba", b"import numba", b"@hot")
+#: The modules of ``mbs`` that define numba code (relative to the package): the hash reads
+#: these only, so that ``import mbs`` stays quick. ``tests/test_kernel_cache.py`` checks that
+#: the list names every module that imports numba or decorates with ``hot``, and no other.
+KERNEL_MODULES = (
+    "base/jit.py", "base/signatures.py", "base/spatial.py", "core/entry.py", "core/kernels.py",
+    "core/kernels_assembly.py", "core/kernels_composite.py", "core/kernels_forces.py",
+    "core/kernels_kinematics.py", "core/motion.py", "flex/kernels.py", "solve/chunk.py",
+    "solve/explicit.py", "solve/genalpha.py",
+)
 
 
-def kernel_source_hash(root: Path) -> str:
-    """The first 16 hex digits of the SHA-256 of the numba-bearing modules under ``root``
-    (their relative paths and contents, in sorted order)."""
+def kernel_source_hash(root: Path, modules: tuple[str, ...] = KERNEL_MODULES) -> str:
+    """The first 16 hex digits of the SHA-256 of the ``modules`` under ``root`` (their
+    relative paths and contents, in order)."""
     digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        data = path.read_bytes()
-        if any(m in data for m in _MARKERS):
-            digest.update(path.relative_to(root).as_posix().encode())
-            digest.update(data)
+    for name in modules:
+        digest.update(name.encode())
+        digest.update((root / name).read_bytes())
     return digest.hexdigest()[:16]
 
 

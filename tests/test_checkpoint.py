@@ -32,11 +32,14 @@ def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
 
 
 def _wait_for(path: Path, p: subprocess.Popen) -> None:
-    """Poll until ``path`` exists (the process must still be running)."""
+    """Poll until ``path`` exists (the process must still be running); a hang guard, not a
+    timing: after :data:`HANG` seconds the test gives up rather than wait forever."""
     deadline = time.monotonic() + HANG
     while not path.is_file():
         assert p.poll() is None, p.stderr.read()
-        assert time.monotonic() < deadline, f"no {path.name} after {HANG} s"
+        if time.monotonic() > deadline:
+            p.kill()
+            pytest.fail(f"hung: no {path.name} after {HANG} s")
         time.sleep(0.2)
 
 

@@ -11,9 +11,17 @@ import sys
 from pathlib import Path
 
 import mbs
-from mbs._kernel_cache import kernel_source_hash
+from mbs._kernel_cache import KERNEL_MODULES, kernel_source_hash
 
 PACKAGE = Path(mbs.__file__).resolve().parent
+
+
+def test_the_list_names_every_module_with_numba_code():
+    """Read from the source: the modules that import numba or decorate with ``hot``."""
+    markers = (b"from numba", b"import numba", b"@hot")
+    found = {p.relative_to(PACKAGE).as_posix() for p in PACKAGE.rglob("*.py")
+             if p.name != "_kernel_cache.py" and any(m in p.read_bytes() for m in markers)}
+    assert found == set(KERNEL_MODULES)
 
 
 def test_the_hash_changes_with_a_kernel_and_not_with_other_code(tmp_path):

@@ -18,13 +18,12 @@ from mbs.excitation.ground import add_ground_motion
 from .parameters import G_PAPER, SCENARIOS, check_params, error, load_record
 from .structure import (
     R_TOWER,
-    blade_beam,
+    beams,
     blade_damping,
     damped_body,
     elastodyn,
     geometry,
-    top_load,
-    tower_beam,
+    gravity,
     tower_damping,
 )
 
@@ -40,12 +39,9 @@ def build(**params) -> mbs.Model:
         load_record(p)
     main = elastodyn()
     geo = geometry(main)
-    g = main.gravity if main.gravity is not None else 9.80665
-    m = mbs.Model("nrel_5mw", gravity=(0.0, 0.0, -g if p["gravity"] else 0.0))
+    m = mbs.Model("nrel_5mw", gravity=gravity(main, p["gravity"]))
     m.params = dict(p)
-    blade = blade_beam(main, p["blade_flap_modes"], p["blade_edge_modes"], p["blade_elements"])
-    top_mass, top_inertia = top_load(main, blade)
-    tower = tower_beam(main, p["tower_modes"], p["tower_elements"], top_mass, top_inertia)
+    blade, tower = beams(main, p)
     m.add_flexible_body("tower", damped_body("tower", tower, tower_damping(main, tower)),
                         orientation=R_TOWER)
     m.add_body("nacelle", mass=main.nacelle_mass, com=geo.nacelle_com().position,
@@ -70,16 +66,16 @@ def build(**params) -> mbs.Model:
     elif p["drive_torque"] > 0.0:
         m0 = p["drive_torque"]
         m.add_coordinate_force("drive", "generator", (m0, -m0 / p["rated_speed"]))
-    _add_visuals(m, main)
+    _add_visuals(m, main, geo)
     return m
 
 
-def _add_visuals(m: mbs.Model, main) -> None:
-    """The nacelle as a box and the hub as a sphere; the tower and blades are drawn deformed
-    by the viewer (a tube segment between nodes)."""
+def _add_visuals(m: mbs.Model, main, geo) -> None:
+    """The nacelle as a box about its mass centre and the hub as a sphere; the tower and
+    blades are drawn deformed by the viewer (tube segments through their nodes)."""
     box = trimesh.creation.box(extents=(14.0, 4.0, 4.0))
     T = np.eye(4)
-    T[:3, 3] = (1.9, 0.0, 1.75)
+    T[:3, 3] = geo.nacelle_com().position
     m.add_visual("nacelle", box, color=(0.85, 0.85, 0.88), opacity=0.8, origin=T)
     sphere = trimesh.creation.icosphere(subdivisions=2, radius=main.hub_radius * 1.2)
     m.add_visual("hub", sphere, color=(0.27, 0.47, 0.71))

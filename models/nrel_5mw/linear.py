@@ -18,13 +18,13 @@ from .assembly import compiled
 from .parameters import check_params
 from .structure import (
     R_TOWER,
+    beams,
     blade_beam,
     damped_body,
     elastodyn,
     geometry,
+    gravity,
     rna_properties,
-    top_load,
-    tower_beam,
     tower_damping,
 )
 
@@ -118,11 +118,8 @@ def tower_rna(params: dict | None = None) -> dict:
     from carried loads)."""
     p = check_params(params or {})
     main = elastodyn()
-    blade = blade_beam(main, p["blade_flap_modes"], p["blade_edge_modes"], p["blade_elements"])
-    top_mass, top_inertia = top_load(main, blade)
-    tower = tower_beam(main, p["tower_modes"], p["tower_elements"], top_mass, top_inertia)
-    g = main.gravity if main.gravity is not None else 9.80665
-    m = mbs.Model("nrel_5mw tower and RNA", gravity=(0.0, 0.0, -g if p["gravity"] else 0.0))
+    blade, tower = beams(main, p)
+    m = mbs.Model("nrel_5mw tower and RNA", gravity=gravity(main, p["gravity"]))
     m.add_flexible_body("tower", damped_body("tower", tower, tower_damping(main, tower)),
                         orientation=R_TOWER)
     mass, com, inertia = rna_properties(main, blade)

@@ -91,17 +91,6 @@ def _part(mass: float, com, inertia) -> tuple[float, np.ndarray, np.ndarray]:
     return float(mass), np.asarray(com, dtype=float), np.asarray(inertia, dtype=float)
 
 
-def combine(parts) -> tuple[float, np.ndarray, np.ndarray]:
-    """Mass, mass centre and inertia about it of parts ``(m, c, J_c)`` in one frame."""
-    m = sum(p[0] for p in parts)
-    c = sum(p[0] * p[1] for p in parts) / m
-    J = np.zeros((3, 3))
-    for mi, ci, Ji in parts:
-        d = ci - c
-        J += Ji + mi * (d @ d * np.eye(3) - np.outer(d, d))
-    return m, c, J
-
-
 def rna_properties(main: ElastoDynMain, blade: ModalBeam) -> tuple[float, np.ndarray,
                                                                    np.ndarray]:
     """The rotor–nacelle assembly as one rigid body in the tower-top frame (rotor at azimuth
@@ -123,7 +112,8 @@ def rna_properties(main: ElastoDynMain, blade: ModalBeam) -> tuple[float, np.nda
     for root in g.blade_root_frames(0.0):
         Rb = root.rotation
         parts.append(_part(mb, root.position + Rb @ cb, Rb @ Jb @ Rb.T))
-    return combine(parts)
+    masses, centres, inertias = (np.array(column) for column in zip(*parts))
+    return lumped_mass_properties(masses, centres, inertias)
 
 
 def tower_beam(main: ElastoDynMain, modes: int, elements: int, top_mass: float,
@@ -149,6 +139,22 @@ def top_load(main: ElastoDynMain, blade: ModalBeam) -> tuple[float, np.ndarray]:
     m, c, J = rna_properties(main, blade)
     J_top = J + m * (c @ c * np.eye(3) - np.outer(c, c))
     return m, R_TOWER.T @ J_top @ R_TOWER
+
+
+def beams(main: ElastoDynMain, p: dict) -> tuple[ModalBeam, ModalBeam]:
+    """The blade's and the tower's modal beams of the checked parameters ``p`` (the tower's
+    Ritz basis carrying the rotor–nacelle assembly of that blade)."""
+    blade = blade_beam(main, p["blade_flap_modes"], p["blade_edge_modes"], p["blade_elements"])
+    top_mass, top_inertia = top_load(main, blade)
+    tower = tower_beam(main, p["tower_modes"], p["tower_elements"], top_mass, top_inertia)
+    return blade, tower
+
+
+def gravity(main: ElastoDynMain, on: bool) -> tuple[float, float, float]:
+    """The world's gravity [m/s²]: the file's ``Gravity`` (standard gravity when it has none)
+    along −z, or none."""
+    g = main.gravity if main.gravity is not None else 9.80665
+    return (0.0, 0.0, -g if on else 0.0)
 
 
 def damped_body(name: str, beam: ModalBeam, ratios: np.ndarray,
