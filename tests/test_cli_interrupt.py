@@ -75,6 +75,10 @@ def test_ctrl_c_during_start_up_prints_one_line(tmp_path, delay):
         if p.poll() is None:
             p.kill()
     assert "Traceback" not in stderr, stderr
-    assert p.returncode in (0, 130), stderr
+    # -SIGINT: the signal came before the interpreter had installed its handler (a loaded
+    # machine can take that long to start Python); the process then ends silently
+    assert p.returncode in (0, 130, -signal.SIGINT), stderr
+    if p.returncode == -signal.SIGINT:
+        assert stderr == "", stderr
     if p.returncode == 130:
         assert stderr.strip() == "mbs: interrupted", stderr
