@@ -31,7 +31,7 @@ _EXPORTS = {
     "ModelError": "base.errors", "SimulationError": "base.errors",
     "USER_FORCE_SIGNATURE": "base.signatures", "USER_MOTION_SIGNATURE": "base.signatures",
     "Result": "solve.result",
-    "simulate": "solve.simulate",
+    "simulate": "solve.simulate", "simulate_many": "solve.ensemble",
     "list_models": "app.registry", "load_model": "app.registry",
 }
 #: The public modules with short import paths (``from mbs.fem import beam_modes``,

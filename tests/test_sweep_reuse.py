@@ -113,3 +113,24 @@ def test_ten_thousand_cases_stream_in_bounded_memory(workers, tmp_path, capfd):
         assert sum(1 for _ in f) == 10_001
     first = next(report.records())
     assert first["tau"] == 1.7 and first["e"] == 0.002 and first["status"] == "ok"
+
+
+@pytest.mark.parametrize("accuracy", ["sweep", "scenario"])
+def test_a_batch_integrated_together_gives_the_records_of_single_cases(accuracy):
+    """``run_cases`` integrates a worker's batch in one ``simulate_many`` call: each record
+    equals the one ``run_case`` gives the case on its own (but its wall time), a case that
+    raises is an error record beside them, and a scenario of another end time or settings
+    runs apart."""
+    from mbs.app.sweep import run_case, run_cases
+
+    batch = [("rotor_column", "runup", {"tau": 3.0, "e": 0.01}, T_END),
+             ("rotor_column", "runup", {"tau": 9.0}, T_END),
+             ("rotor_column", "runup", {"no_such": 1.0}, T_END),  # an unknown parameter: an error
+             ("rotor_column", "runup", {"tau": 5.0}, 2.0),  # another end time
+             ("rotor_column", "earthquake", {"tau": 5.0}, T_END)]
+    together = run_cases(batch, accuracy=accuracy)
+    for case, rec in zip(batch, together, strict=True):
+        alone = run_case(*case, accuracy=accuracy)
+        assert rec.pop("wall_time") > 0.0 and alone.pop("wall_time") > 0.0
+        assert rec == alone, case
+    assert [r["status"] for r in together] == ["ok", "ok", "error", "ok", "ok"]

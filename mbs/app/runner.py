@@ -11,7 +11,7 @@ import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import ModuleType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -31,7 +31,7 @@ PARTIAL_FILE = "result.partial.npz"
 RUN_MARKERS = ("summary.json", "result.npz", PARTIAL_FILE)
 #: The simulation settings a scenario may give (besides ``t_end``), and that its ``"sweep"``
 #: entry may override for the runs of a parameter sweep (see :func:`simulation_settings`).
-SETTINGS = ("dt_out", "method", "rtol", "atol", "h", "max_step", "chunks")
+SETTINGS = ("dt_out", "method", "rtol", "atol", "h", "max_step", "chunks", "accelerations")
 #: A checkpoint waits at least this many times as long as its last save took [-], so that
 #: saving the samples of a long run takes at most about 1/10 of its time.
 CHECKPOINT_COST_RATIO = 10.0
@@ -166,11 +166,12 @@ def end_time(module: ModuleType, scenario: str, t_end: float | None) -> float:
 def simulation_settings(module: ModuleType, scenario: str, sweep: bool = False) -> dict:
     """The keyword arguments of :func:`mbs.simulate` for a run of ``scenario``: its ``dt_out``
     [s], ``method`` (default "dopri5"), and ``rtol``, ``atol``, ``h`` [s], ``max_step`` [s],
-    ``chunks``
-    when it gives them. With ``sweep`` the scenario's ``"sweep"`` entry, when there is one (a
-    dict of the same keys), overrides them: the accuracy and the output sampling that the
-    figures of a parameter sweep need (e.g. a looser ``rtol`` and a sparser ``dt_out`` than a
-    run that is looked at). An unknown key in that entry raises ``ValueError`` naming it."""
+    ``chunks``, ``accelerations`` (False: the samples' q̈ and reactions are not evaluated,
+    for runs whose figures do not need them) when it gives them. With ``sweep`` the scenario's
+    ``"sweep"`` entry, when there is one (a dict of the same keys), overrides them: the
+    accuracy and the output sampling that the figures of a parameter sweep need (e.g. a
+    looser ``rtol`` and a sparser ``dt_out`` than a run that is looked at). An unknown key in
+    that entry raises ``ValueError`` naming it."""
     sc = module.SCENARIOS[scenario]
     kw = {"dt_out": sc.get("dt_out"), "method": sc.get("method", "dopri5")}
     kw.update({k: sc[k] for k in SETTINGS[2:] if k in sc})
@@ -226,9 +227,41 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     the module has no summary, the result has a single sample or its simulation was
     interrupted: status :data:`INTERRUPTED`, when what is left of the run should end soon).
     """
+    from ..solve.simulate import simulate  # here: `mbs --help` answers before numba loads
+
+    case = prepare_scenario(module, scenario, params, t_end, method=method, settings=settings,
+                            visuals=visuals, previous=previous, rtol=rtol, atol=atol)
+    if checkpoint is not None:
+        checkpoint.start(case.meta)
+    hook = checkpoint if checkpoint is not None and checkpoint.active else None
+    result = simulate(case.compiled, case.t_end, progress=progress, on_samples=hook,
+                      **case.settings)
+    return case.compiled, result, finish_scenario(module, case, result)
+
+
+class PreparedCase(NamedTuple):
+    """A scenario ready to simulate (:func:`prepare_scenario`): the compiled model, the end
+    time [s], the keyword arguments of :func:`mbs.simulate` (its initial state ``q0``, ``v0``
+    among them when the model's ``initial_state`` hook gives one), the resolved parameters,
+    the scenario's name and the result's metadata."""
+
+    compiled: CompiledModel
+    t_end: float
+    settings: dict
+    params: dict
+    scenario: str
+    meta: dict
+
+
+def prepare_scenario(module: ModuleType, scenario: str | None, params: Mapping,
+                     t_end: float | None = None, *, method: str | None = None,
+                     settings: Mapping | None = None, visuals: bool = True,
+                     previous: CompiledModel | None = None, rtol: float | None = None,
+                     atol: float | None = None) -> PreparedCase:
+    """The first half of :func:`run_scenario` (same arguments): build, prepare and compile the
+    model, and find its simulation settings and initial state; nothing is simulated."""
     # imported here: `mbs --help` and the argument checks answer before numba loads
     from ..core.compiled import recompile
-    from ..solve.simulate import simulate
 
     scenario = scenario_name(module, scenario)
     params = resolve_parameters(module, dict(params), scenario)
@@ -254,16 +287,19 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     compiled = model.compile() if previous is None else recompile(previous, model)
     meta = {"model": model_label(module), "model_source": model_source(module),
             "scenario": scenario, "params": params}
-    if checkpoint is not None:
-        checkpoint.start(meta)
-    hook = checkpoint if checkpoint is not None and checkpoint.active else None
     if hasattr(module, "initial_state"):  # e.g. a static equilibrium to start from
         kw["q0"], kw["v0"] = module.initial_state(compiled, params, scenario)
-    result = simulate(compiled, t_end, progress=progress, on_samples=hook, **kw)
-    result.meta.update(meta)
+    return PreparedCase(compiled, t_end, kw, params, scenario, meta)
+
+
+def finish_scenario(module: ModuleType, case: PreparedCase, result: Result) -> dict:
+    """The second half of :func:`run_scenario`: the case's metadata, the module's ``sensors``
+    into ``result``, and the key figures of its ``summary`` (returned; empty when the module
+    has none, the result has a single sample or its simulation was interrupted)."""
+    result.meta.update(case.meta)
     if hasattr(module, "sensors"):
-        result.sensors.update(module.sensors(result, params, scenario, compiled))
-    figures = {}
+        result.sensors.update(module.sensors(result, case.params, case.scenario,
+                                             case.compiled))
     if hasattr(module, "summary") and result.t.size > 1 and result.status != INTERRUPTED:
-        figures = module.summary(result, params, scenario)
-    return compiled, result, figures
+        return module.summary(result, case.params, case.scenario)
+    return {}

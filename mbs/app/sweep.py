@@ -70,7 +70,14 @@ from .registry import (
     resolve_parameters,
     summary_keys,
 )
-from .runner import end_time, run_scenario, scenario_name, simulation_settings
+from .runner import (
+    end_time,
+    finish_scenario,
+    prepare_scenario,
+    run_scenario,
+    scenario_name,
+    simulation_settings,
+)
 from .sweep_table import (
     RESERVED,
     STATUS_ERROR,
@@ -320,6 +327,85 @@ def _check_accuracy(accuracy: str) -> None:
         raise ValueError(f"Invalid accuracy {accuracy!r}. Valid accuracies: {list(ACCURACIES)}")
 
 
+def _remember(key: tuple, compiled) -> None:
+    """Keep ``compiled`` as the model the next case of ``key`` (model, scenario) reuses."""
+    _PREVIOUS[key] = compiled
+    while len(_PREVIOUS) > _REMEMBERED:
+        _PREVIOUS.pop(next(iter(_PREVIOUS)))
+
+
+class _Case:
+    """One case on its way: its record so far, its module and prepared scenario (None when
+    preparing it raised), and when it started (:func:`time.perf_counter`)."""
+
+    def __init__(self, model_name: str, scenario: str | None, params: Mapping,
+                 t_end: float | None, accuracy: str):
+        self.start = time.perf_counter()
+        params = {str(k): _canonical(v) for k, v in params.items()}
+        self.record = {"id": None, "model": model_name, "scenario": scenario, "t_end": t_end,
+                       **params}
+        self.outcome = {"status": STATUS_ERROR, "message": "", "wall_time": 0.0, "steps": 0}
+        self.figures: dict = {}
+        self.module = self.prepared = None
+        self.wall = 0.0  # time spent on this case outside its own preparation [s]
+        try:
+            _check_accuracy(accuracy)
+            module = load_model(model_name)
+            scenario = scenario_name(module, scenario)
+            t_end = end_time(module, scenario, t_end)
+            resolved = resolve_parameters(module, params, scenario)
+            source = model_source(module)
+            self.record.update(id=case_id(_id_name(module), scenario, resolved, t_end),
+                               model=source, scenario=scenario, t_end=t_end)
+            settings = simulation_settings(module, scenario, sweep=accuracy == "sweep")
+            self.key = (source, scenario)
+            self.prepared = prepare_scenario(module, scenario, params, t_end,
+                                             settings=settings, visuals=False,
+                                             previous=_PREVIOUS.pop(self.key, None))
+            _remember(self.key, self.prepared.compiled)
+            self.module = module
+        except Exception as exc:  # a failing case is data, not the end of the sweep
+            self.fail(exc)
+        self.wall = time.perf_counter() - self.start
+
+    def fail(self, exc: BaseException) -> None:
+        self.outcome["status"] = STATUS_ERROR
+        self.outcome["message"] = f"{type(exc).__name__}: {exc}"
+        self.prepared = None
+
+    def finish(self, result, wall: float) -> None:
+        """The case's outcome and figures from its ``result``, simulated in ``wall`` [s]."""
+        t0 = time.perf_counter()
+        try:
+            summary = finish_scenario(self.module, self.prepared, result)
+            self.outcome["status"] = {0: STATUS_OK, 1: STATUS_INTERRUPTED}.get(result.status,
+                                                                               STATUS_FAILED)
+            self.outcome["message"] = str(result.message)
+            self.outcome["steps"] = int(result.nsteps)
+            self.figures = _scalar_figures(summary, set(self.record) | RESERVED)
+        except Exception as exc:
+            self.fail(exc)
+        self.wall += wall + time.perf_counter() - t0
+
+    def simulate(self) -> None:
+        """Simulate the case on its own (:func:`mbs.simulate`)."""
+        from ..solve.simulate import simulate  # here: the command line loads numba later
+
+        t0 = time.perf_counter()
+        try:
+            result = simulate(self.prepared.compiled, self.prepared.t_end, progress=False,
+                              **self.prepared.settings)
+        except Exception as exc:
+            self.fail(exc)
+            self.wall += time.perf_counter() - t0
+            return
+        self.finish(result, time.perf_counter() - t0)
+
+    def as_record(self) -> dict:
+        self.outcome["wall_time"] = self.wall
+        return {**self.record, **self.outcome, **self.figures}
+
+
 def run_case(model_name: str, scenario: str | None, params: Mapping,
              t_end: float | None = None, accuracy: str = "scenario") -> dict:
     """Run one case and return its flat record; never raises for a failing case.
@@ -335,45 +421,63 @@ def run_case(model_name: str, scenario: str | None, params: Mapping,
     case: build, compile, simulate, summarize), ``steps``, and the scalar key figures of the
     module's ``summary()``.
     """
-    t0 = time.perf_counter()
-    params = {str(k): _canonical(v) for k, v in params.items()}
-    record = {"id": None, "model": model_name, "scenario": scenario, "t_end": t_end, **params}
-    outcome = {"status": STATUS_ERROR, "message": "", "wall_time": 0.0, "steps": 0}
-    figures = {}
-    try:
-        _check_accuracy(accuracy)
-        module = load_model(model_name)
-        scenario = scenario_name(module, scenario)
-        t_end = end_time(module, scenario, t_end)
-        resolved = resolve_parameters(module, params, scenario)
-        source = model_source(module)
-        record.update(id=case_id(_id_name(module), scenario, resolved, t_end),
-                      model=source, scenario=scenario, t_end=t_end)
-        settings = simulation_settings(module, scenario, sweep=accuracy == "sweep")
-        key = (source, scenario)
-        compiled, result, summary = run_scenario(module, scenario, params, t_end,
-                                                 progress=False, settings=settings,
-                                                 visuals=False, previous=_PREVIOUS.pop(key, None))
-        _PREVIOUS[key] = compiled
-        while len(_PREVIOUS) > _REMEMBERED:
-            _PREVIOUS.pop(next(iter(_PREVIOUS)))
-        outcome["status"] = {0: STATUS_OK, 1: STATUS_INTERRUPTED}.get(result.status,
-                                                                      STATUS_FAILED)
-        outcome["message"] = str(result.message)
-        outcome["steps"] = int(result.nsteps)
-        figures = _scalar_figures(summary, set(record) | RESERVED)
-    except Exception as exc:  # a failing case is data, not the end of the sweep
-        outcome["status"] = STATUS_ERROR
-        outcome["message"] = f"{type(exc).__name__}: {exc}"
-    outcome["wall_time"] = time.perf_counter() - t0
-    return {**record, **outcome, **figures}
+    case = _Case(model_name, scenario, params, t_end, accuracy)
+    if case.prepared is not None:
+        case.simulate()
+    return case.as_record()
+
+
+#: The settings with which cases run together through :func:`mbs.simulate_many`.
+_ENSEMBLE_SETTINGS = {"dt_out", "method", "rtol", "atol", "max_step", "chunks", "accelerations",
+                      "q0", "v0"}
+
+
+def _ensemble_key(case: _Case):
+    """Cases of equal keys integrate in one :func:`mbs.simulate_many` call; None: on its own
+    (a method or setting that only :func:`mbs.simulate` has)."""
+    from ..solve.ensemble import ENSEMBLE_METHODS
+
+    kw = case.prepared.settings
+    if kw.get("method") not in ENSEMBLE_METHODS or set(kw) - _ENSEMBLE_SETTINGS:
+        return None
+    fixed = tuple(sorted((k, v) for k, v in kw.items() if k not in ("q0", "v0")))
+    return case.key, case.prepared.t_end, fixed
 
 
 def run_cases(batch: Sequence[tuple], accuracy: str = "scenario") -> list[dict]:
     """Run the cases of ``batch`` (tuples ``(model, scenario, params, t_end)``, the arguments
-    of :func:`run_case`) one after another in this process; their records, in order. The task
-    that a sweep hands to a worker process or a dask worker."""
-    return [run_case(*case, accuracy=accuracy) for case in batch]
+    of :func:`run_case`) in this process; their records, in order, each as :func:`run_case`
+    gives it. The task that a sweep hands to a worker process or a dask worker. Cases of one
+    model, scenario, end time and settings, integrated by dopri5 or dop853, run together in
+    one :func:`mbs.simulate_many` call (one numba call for all of them, the same steps as
+    their single runs); the others one by one."""
+    from ..solve.ensemble import simulate_many
+
+    cases = [_Case(*args, accuracy=accuracy) for args in batch]
+    together: dict = {}
+    for case in cases:
+        if case.prepared is None:
+            continue
+        key = _ensemble_key(case)
+        if key is None:
+            case.simulate()
+        else:
+            together.setdefault(key, []).append(case)
+    for members in together.values():
+        kw = {k: v for k, v in members[0].prepared.settings.items() if k not in ("q0", "v0")}
+        states = {k: [c.prepared.settings.get(k) for c in members] for k in ("q0", "v0")}
+        try:
+            results = simulate_many([c.prepared.compiled for c in members],
+                                    members[0].prepared.t_end, progress=False,
+                                    **{k: v for k, v in states.items()
+                                       if any(s is not None for s in v)}, **kw)
+        except Exception as exc:
+            for case in members:
+                case.fail(exc)
+            continue
+        for case, result in zip(members, results, strict=True):
+            case.finish(result, result.wall_time)
+    return [case.as_record() for case in cases]
 
 
 # ------------------------------------------------------------------------------------------
@@ -540,10 +644,12 @@ def _run(module: ModuleType, grid: Mapping[str, Sequence], scenario: str, t_end:
             bar.update(None)
         elif scheduler is not None:
             _run_dask(pending, scheduler, accuracy, n_pending, on_result)
-        elif workers == 0:
-            for c in pending:
-                finish(c, run_case(c["model"], c["scenario"], c["params"], c["t_end"],
-                                   accuracy))
+        elif workers == 0:  # in this process, a batch of cases at a time (run_cases)
+            for batch, args in _batches(pending, _batch_size(n_pending, 1), accuracy):
+                records = run_cases(*args)
+                on_result(batch, records, None)
+                if any(r.get("status") == STATUS_INTERRUPTED for r in records):
+                    raise KeyboardInterrupt  # Ctrl-C reached a simulation: end the sweep
         else:
             n = min(workers or _default_workers(), n_pending)
             stream_pool(run_cases, _batches(pending, _batch_size(n_pending, n), accuracy), n,

@@ -45,13 +45,15 @@ from .result import Result
 class _Progress:
     """A one-line progress bar on stderr, shown only for runs longer than ``after`` seconds."""
 
-    def __init__(self, enabled: bool | None, label: str, t_end: float, after: float = 2.0):
+    def __init__(self, enabled: bool | None, label: str, t_end: float, after: float = 2.0,
+                 unit: str = "s"):
         if enabled is None:
             enabled = sys.stderr.isatty()
         self.enabled = enabled
         self.label = label
         self.t_end = t_end
         self.after = after
+        self.unit = unit  # "s": the progress is a time; else a count of that unit
         self.start = time.perf_counter()
         self.shown = False
 
@@ -61,8 +63,9 @@ class _Progress:
             return
         frac = min(max(t / self.t_end, 0.0), 1.0) if self.t_end > 0 else 1.0
         bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\r{self.label} [{bar:<30}] t = {t:.3f}/{self.t_end:g} s "
-                         f"({elapsed:.1f} s)")
+        where = (f"t = {t:.3f}/{self.t_end:g} s" if self.unit == "s"
+                 else f"{t:.0f}/{self.t_end:g} {self.unit}")
+        sys.stderr.write(f"\r{self.label} [{bar:<30}] {where} ({elapsed:.1f} s)")
         sys.stderr.flush()
         self.shown = True
 
@@ -102,7 +105,7 @@ class _CallBudget:
                                                    int(self.growth * self.info[I_BUDGET]))))
 
 
-def _as_compiled(model) -> CompiledModel:
+def as_compiled(model) -> CompiledModel:
     if isinstance(model, CompiledModel):
         return model
     if hasattr(model, "compile"):
@@ -115,25 +118,83 @@ def _positive(value: object, name: str, unit: str) -> float:
     return finite_scalar(value, f"simulate: {name}", minimum=0.0, strict=True, unit=unit)
 
 
-def _max_step(value: object) -> float:
+def _max_step(value: object, who: str = "simulate") -> float:
     """``max_step`` [s] as a float > 0; inf (no bound) is allowed, NaN is not."""
     if isinstance(value, (float, np.floating)) and not np.isfinite(value):
         if value == np.inf:
             return np.inf
-        raise ModelError(f"simulate: max_step must be > 0 s (inf: no bound), got {value}")
-    return finite_scalar(value, "simulate: max_step", minimum=0.0, strict=True, unit="s")
+        raise ModelError(f"{who}: max_step must be > 0 s (inf: no bound), got {value}")
+    return finite_scalar(value, f"{who}: max_step", minimum=0.0, strict=True, unit="s")
 
 
-def _output_intervals(span: float, dt_out: float, max_samples: int) -> int:
+def run_arguments(who: str, t0, t_end, dt_out, rtol, atol, max_step, max_steps,
+                  max_samples) -> tuple:
+    """The checked arguments that :func:`simulate` and
+    :func:`mbs.solve.ensemble.simulate_many` share: ``(t0, t_end, span, dt_out, rtol, atol,
+    max_step, max_steps, max_samples)``, ``dt_out`` defaulting to span/1000; a ModelError
+    naming the argument (prefixed ``who``) and its rule otherwise."""
+    t0 = finite_scalar(t0, f"{who}: t0", unit="s")
+    t_end = finite_scalar(t_end, f"{who}: t_end", unit="s")
+    if not t_end > t0:
+        raise ModelError(f"{who}: t_end must be greater than t0 = {t0} s, got {t_end}")
+    span = t_end - t0
+    if not np.isfinite(span):
+        raise ModelError(f"{who}: t_end − t0 must be finite, got {t_end} − {t0} s")
+    dt_out = span / 1000.0 if dt_out is None else finite_scalar(
+        dt_out, f"{who}: dt_out", minimum=0.0, strict=True, unit="s")
+    rtol = finite_scalar(rtol, f"{who}: rtol", minimum=0.0)
+    atol = finite_scalar(atol, f"{who}: atol", minimum=0.0, strict=True, unit="")
+    max_step = _max_step(max_step, who)
+    max_steps = positive_int(max_steps, f"{who}: max_steps")
+    max_samples = positive_int(max_samples, f"{who}: max_samples")
+    return t0, t_end, span, dt_out, rtol, atol, max_step, max_steps, max_samples
+
+
+def check_max_step(who: str, method: str, span: float, max_step: float, max_steps: int) -> None:
+    """A ModelError when an adaptive run over ``span`` [s] would need more than ``max_steps``
+    steps of at most ``max_step`` [s]."""
+    if np.isfinite(max_step) and span / max_step > max_steps:
+        raise ModelError(f"{who}: {method} with max_step = {max_step:g} s needs at least "
+                         f"{span / max_step:.4g} steps over {span:g} s, more than max_steps = "
+                         f"{max_steps}; raise max_step, or max_steps")
+
+
+def output_intervals(who: str, span: float, dt_out: float, max_samples: int) -> int:
     """The number of output intervals over ``span`` [s] at ``dt_out`` [s] (≥ 1); a
     ModelError when the samples (intervals + 1) would exceed ``max_samples``."""
     ratio = span / dt_out
     n_out = max(1, round(ratio)) if ratio < max_samples else None
     if n_out is None or n_out + 1 > max_samples:
-        raise ModelError(f"simulate: (t_end − t0)/dt_out = {span:g} s / {dt_out:g} s gives "
+        raise ModelError(f"{who}: (t_end − t0)/dt_out = {span:g} s / {dt_out:g} s gives "
                          f"{ratio + 1:.4g} output samples, more than max_samples = "
                          f"{max_samples}; raise dt_out, or max_samples")
     return n_out
+
+
+def chunk_bounds(nt: int, chunks: int) -> np.ndarray:
+    """The sample indices at which the ``chunks`` chunks of a run of ``nt`` samples start
+    (the last: nt); a chunk's integration ends exactly on its last sample."""
+    return np.unique(np.linspace(1, nt, min(chunks, nt - 1) + 1).astype(np.int64))
+
+
+def make_result(cm: CompiledModel, method: str, rtol: float, atol: float, t: np.ndarray,
+                y: np.ndarray, qdd: np.ndarray, reactions: np.ndarray, status: int,
+                message: str, info: np.ndarray, wall_time: float, sample_evaluations: int,
+                partial: bool = False) -> Result:
+    """A :class:`Result` of the samples ``t`` (nt,) [s], states ``y`` (nt, nq + nv), ``qdd``
+    and ``reactions`` (copies), with the counters of ``info`` (:mod:`mbs.solve.chunk`)."""
+    nq = cm.arrays.nq
+    meta = {"model": cm.name, "method": method, "rtol": rtol, "atol": atol,
+            "params": _jsonable(cm.params), "sample_evaluations": sample_evaluations}
+    if partial:
+        meta["partial"] = True
+    return Result(
+        t=t.copy(), q=y[:, :nq].copy(), qd=y[:, nq:].copy(), qdd=qdd.copy(),
+        coord_names=list(cm.q_names), velocity_names=list(cm.v_names),
+        reactions=reactions.copy(), reaction_names=list(cm.prescribed_names), meta=meta,
+        status=status, message=message, nfev=int(info[I_NFEV]), nsteps=int(info[I_STEPS]),
+        nrejected=int(info[I_NREJ]), wall_time=wall_time,
+    )
 
 
 def _steps_per_output(method: str, span: float, n_out: int, h: float, max_steps: int) -> int:
@@ -148,7 +209,7 @@ def _steps_per_output(method: str, span: float, n_out: int, h: float, max_steps:
     return per_out
 
 
-def _initial_state(cm: CompiledModel, q0, v0) -> np.ndarray:
+def initial_state_vector(cm: CompiledModel, q0, v0) -> np.ndarray:
     """The initial state [q0, v0]: the model's own, or ``q0`` (nq,) and ``v0`` (nv,) given."""
     state = []
     for name, given, default, names, kind in (
@@ -236,21 +297,10 @@ def simulate(
     """
     if method not in METHODS:
         raise ModelError(f"simulate: method must be one of {list(METHODS)}, got {method!r}")
-    t0 = finite_scalar(t0, "simulate: t0", unit="s")
-    t_end = finite_scalar(t_end, "simulate: t_end", unit="s")
-    if not t_end > t0:
-        raise ModelError(f"simulate: t_end must be greater than t0 = {t0} s, got {t_end}")
-    span = t_end - t0
-    if not np.isfinite(span):
-        raise ModelError(f"simulate: t_end − t0 must be finite, got {t_end} − {t0} s")
-    dt_out = span / 1000.0 if dt_out is None else _positive(dt_out, "dt_out", "s")
-    rtol = finite_scalar(rtol, "simulate: rtol", minimum=0.0)
-    atol = _positive(atol, "atol", "")
-    max_step = _max_step(max_step)
+    t0, t_end, span, dt_out, rtol, atol, max_step, max_steps, max_samples = run_arguments(
+        "simulate", t0, t_end, dt_out, rtol, atol, max_step, max_steps, max_samples)
     if h is not None:
         h = _positive(h, "h", "s")
-    max_steps = positive_int(max_steps, "simulate: max_steps")
-    max_samples = positive_int(max_samples, "simulate: max_samples")
     chunks = positive_int(chunks, "simulate: chunks")
     rho_inf = finite_scalar(rho_inf, "simulate: rho_inf")
     if not 0.0 <= rho_inf <= 1.0:
@@ -260,17 +310,15 @@ def simulate(
     if on_samples is not None and not callable(on_samples):
         raise ModelError(f"simulate: on_samples must be a function (t, samples), got "
                          f"{type(on_samples).__name__}")
-    n_out = _output_intervals(span, dt_out, max_samples)
+    n_out = output_intervals("simulate", span, dt_out, max_samples)
     if method in ("rk4", "genalpha"):
         h = dt_out / 10.0 if h is None else h
         per_out = _steps_per_output(method, span, n_out, h, max_steps)
-    elif np.isfinite(max_step) and span / max_step > max_steps:
-        raise ModelError(f"simulate: {method} with max_step = {max_step:g} s needs at least "
-                         f"{span / max_step:.4g} steps over {span:g} s, more than max_steps = "
-                         f"{max_steps}; raise max_step, or max_steps")
-    cm = _as_compiled(model)
+    else:
+        check_max_step("simulate", method, span, max_step, max_steps)
+    cm = as_compiled(model)
     t_grid = t0 + span * np.arange(n_out + 1) / n_out
-    y = _initial_state(cm, q0, v0)
+    y = initial_state_vector(cm, q0, v0)
     a = cm.arrays
     ws = cm.new_workspace()
     uf, um = user_functions(cm)
@@ -301,20 +349,10 @@ def simulate(
 
     def result(n: int, status: int, message: str, partial: bool = False) -> Result:
         """The first ``n`` samples as a Result (copies)."""
-        nq = a.nq
         evaluate_up_to(n)
-        meta = {"model": cm.name, "method": method, "rtol": rtol, "atol": atol,
-                "params": _jsonable(cm.params), "sample_evaluations": evaluated[0]}
-        if partial:
-            meta["partial"] = True
-        return Result(
-            t=t_grid[:n].copy(), q=out_y[:n, :nq].copy(), qd=out_y[:n, nq:].copy(),
-            qdd=out_qdd[:n].copy(), coord_names=list(cm.q_names),
-            velocity_names=list(cm.v_names), reactions=out_reac[:n].copy(),
-            reaction_names=list(cm.prescribed_names), meta=meta, status=status,
-            message=message, nfev=int(info[I_NFEV]), nsteps=int(info[I_STEPS]),
-            nrejected=int(info[I_NREJ]), wall_time=time.perf_counter() - wall0,
-        )
+        return make_result(cm, method, rtol, atol, t_grid[:n], out_y[:n], out_qdd[:n],
+                           out_reac[:n], status, message, info, time.perf_counter() - wall0,
+                           evaluated[0], partial)
 
     def samples_so_far() -> Result:
         """The samples computed so far, as a partial Result (see ``on_samples``)."""
@@ -323,7 +361,7 @@ def simulate(
                                  f"{t_end:g} s ({filled} samples) and had not finished.",
                       partial=True)
     if status0 != OK:
-        status, message = -1, _failure_message(cm, status0, t0, info)
+        status, message = -1, failure_message(cm, status0, t0, info)
     elif method in ("dopri5", "dop853", "rk4", "genalpha"):
         if method in ("rk4", "genalpha"):
             h_step = (span / n_out) / per_out
@@ -339,7 +377,7 @@ def simulate(
         else:
             info[I_H] = min(1e-3 * span, max_step, span / n_out)
             chunk_kernel = entry_point(cm, DOP853 if method == "dop853" else DOPRI5)
-        bounds = np.unique(np.linspace(1, nt, min(chunks, nt - 1) + 1).astype(int))
+        bounds = chunk_bounds(nt, chunks)
         if method in ("dopri5", "dop853", "rk4"):
             stages = np.empty((STAGE_ROWS[method], ny))
             scratch = np.empty((SCRATCH_ROWS[method], ny))
@@ -380,7 +418,7 @@ def simulate(
                         break
                 if int(info[I_STATUS]) != OK:
                     status = -1
-                    message = _failure_message(cm, int(info[I_STATUS]), float(info[I_T]),
+                    message = failure_message(cm, int(info[I_STATUS]), float(info[I_T]),
                                                info)
                     break
         except KeyboardInterrupt:
@@ -406,7 +444,7 @@ def _jsonable(params: dict) -> dict:
     return out
 
 
-def _failure_message(cm: CompiledModel, code: int, t: float, info) -> str:
+def failure_message(cm: CompiledModel, code: int, t: float, info) -> str:
     if code == NON_FINITE:
         k = int(info[I_BAD])
         nq = cm.arrays.nq

@@ -43,11 +43,13 @@ __all__ = ["COORDS", "FIGURES", "PAPER_DATA", "PARAMETERS", "RULES", "SCENARIOS"
 #: Ω within 1e-3 rad/s of a tight reference (DOP853 at rtol 1e-12) over the drive levels
 #: τ = 1.7…17 and eccentricities e = 0.002…0.02 m of 30 s run-ups (at most 3e-4 rad/s,
 #: ``benchmarks/bench_sweep.py --check``), at fewer evaluations than ``mbs run``'s default
-#: rtol 1e-6 (a quarter of those at the former 1e-8); samples every 10 ms (the scenario's 5 ms halved) keep the peaks of
-#: :func:`summary` within 1.2 % (|q1|) and 0.1 % (the rotor relative to the stator) of theirs,
-#: the time Ω passes ω1 within 5 ms, and the captured flag; a case integrates in one call
-#: (``chunks`` 1: no progress bar to update).
-SWEEP = {"method": "dop853", "rtol": 1e-4, "atol": 1e-6, "dt_out": 0.01, "chunks": 1}
+#: rtol 1e-6 (a quarter of those at the former 1e-8); samples every 10 ms (the scenario's 5 ms
+#: halved) keep the peaks of :func:`summary` within 1.2 % (|q1|) and 0.1 % (the rotor relative
+#: to the stator) of theirs, the time Ω passes ω1 within 5 ms, and the captured flag; a case
+#: integrates in one call (``chunks`` 1: no progress bar to update), and its samples' q̈ are not
+#: evaluated (``accelerations`` False: :func:`summary` reads q and q̇ only).
+SWEEP = {"method": "dop853", "rtol": 1e-4, "atol": 1e-6, "dt_out": 0.01, "chunks": 1,
+         "accelerations": False}
 
 SCENARIOS = {
     "runup": {
