@@ -9,8 +9,11 @@ sweep of each runner (the pool's workers and the cluster's are started, their nu
 loaded and their compiled models kept); the best of ``--repeat`` rounds is printed with the
 wall time per case and the mean cost of one case inside its worker. ``mbs sweep --workers N``
 is timed as a whole command from a fresh interpreter (process start, imports and the workers'
-start-up included). ``--check`` also compares the final speeds of the sweep settings against a
-tight reference (DOP853 at rtol 1e-12) and against the scenario's own accuracy.
+start-up included). The batched path is timed apart, in this process: the 64 cases compiled
+beforehand, integrated by a loop of ``mbs.simulate`` calls against one ``mbs.simulate_many``
+call (cases per second; the same samples). ``--check`` also compares the final speeds of the
+sweep settings against a tight reference (DOP853 at rtol 1e-12) and against the scenario's
+own accuracy.
 """
 
 from __future__ import annotations
@@ -51,6 +54,39 @@ def _time_cli(items, t_end, workers, repeat) -> float:
             subprocess.run(argv, check=True, stdout=subprocess.DEVNULL)
             best = min(best, time.perf_counter() - t0)
     return best
+
+
+def _batched(grid, t_end, repeat) -> None:
+    """The integrations alone: a loop of single runs against one ``simulate_many`` call over
+    the grid's compiled cases, at the sweep settings."""
+    import mbs
+    from mbs.app.runner import simulation_settings
+    from mbs.models import rotor_column as rc
+
+    keys = list(grid)
+    combos = np.array(np.meshgrid(*[grid[k] for k in keys], indexing="ij")).reshape(
+        len(keys), -1).T
+    cms = [rc.build(**dict(zip(keys, c, strict=True)), visuals=False).compile() for c in combos]
+    kw = simulation_settings(rc, "runup", sweep=True)
+    kw.pop("accelerations", None)
+    runs = {
+        "loop of mbs.simulate": lambda: [mbs.simulate(cm, t_end, progress=False,
+                                                      accelerations=False, **kw) for cm in cms],
+        "mbs.simulate_many": lambda: mbs.simulate_many(cms, t_end, progress=False,
+                                                       accelerations=False, **kw),
+    }
+    out = {}
+    for label, run in runs.items():
+        run()  # warm-up
+        best = float("inf")
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            out[label] = run()
+            best = min(best, time.perf_counter() - t0)
+        print(f"{label:<30} {best:9.3f} s  {len(cms) / best:8.1f} cases/s")
+    same = all(np.array_equal(a.q, b.q) for a, b in zip(*out.values(), strict=True))
+    print(f"the integrations of {len(cms)} cases alone; samples "
+          f"{'identical' if same else 'DIFFER'}")
 
 
 def _check(grid, t_end) -> None:
@@ -125,6 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     steps = int(np.mean([r["steps"] for r in last]))
     print(f"{ok}/{n_cases} cases ok; {captured} captured at the first resonance; mean {steps} "
           f"steps per run-up; the runners' figures {'identical' if same else 'DIFFER'}")
+    _batched(grid, args.t_end, args.repeat)
     if args.check:
         _check(grid, args.t_end)
     return 0 if ok == n_cases and same else 1
