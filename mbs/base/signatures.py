@@ -19,6 +19,12 @@ USER_FORCE_SIGNATURE = types.void(
 USER_MOTION_SIGNATURE = types.void(types.float64, types.int64, types.float64[::1])
 USER_FORCE_TYPE = types.FunctionType(USER_FORCE_SIGNATURE)
 USER_MOTION_TYPE = types.FunctionType(USER_MOTION_SIGNATURE)
+#: Signature of a model-specialised state derivative ``rhs(t, y, dy, p)`` writing dy and
+#: returning a status code (:mod:`mbs.core.specialise`; p holds the model's numbers).
+SPECIALISED_RHS_SIGNATURE = types.int64(
+    types.float64, types.float64[::1], types.float64[::1], types.float64[::1]
+)
+SPECIALISED_RHS_TYPE = types.FunctionType(SPECIALISED_RHS_SIGNATURE)
 
 
 @njit(USER_FORCE_SIGNATURE, cache=True)
@@ -33,6 +39,13 @@ def no_user_motion(t, i, out):  # pragma: no cover - trivial
     out[0] = 0.0
     out[1] = 0.0
     out[2] = 0.0
+
+
+@njit(SPECIALISED_RHS_SIGNATURE, cache=True)
+def no_specialised_rhs(t, y, dy, p):  # pragma: no cover - never called
+    """The placeholder of the integrators' specialised right-hand side when the generic one
+    runs (its flag off): writes nothing."""
+    return 0
 
 
 def _is_signature_compiled(function, signature) -> bool:

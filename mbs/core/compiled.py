@@ -233,6 +233,7 @@ class CompiledModel:
         self.visuals = {body: [dict(e) for e in entries] for body, entries in visuals.items()}
         self._kernels: dict = {}
         self._user_pointers = None
+        self._specialised = None  # its specialised right-hand side (mbs.core.specialise)
         for a in arrays:
             if isinstance(a, np.ndarray):
                 a.flags.writeable = False
@@ -258,6 +259,7 @@ class CompiledModel:
         state = self.__dict__.copy()
         state["_kernels"] = {}  # compiled entry points and function addresses: this process only
         state["_user_pointers"] = None
+        state["_specialised"] = None
         return state
 
     def __repr__(self) -> str:

@@ -13,7 +13,10 @@ the ``info`` slots and the after-step block are those of :mod:`mbs.solve.chunk`.
 
 The kernels are compiled once for explicit signatures in which the user force and the user
 motion law are *function pointers* (``numba.types.FunctionType``), so one cached compilation
-serves every model and every user function.
+serves every model and every user function. So is the model-specialised right-hand side
+``sf(t, y, dy, sp)`` (:mod:`mbs.core.specialise`, its numbers ``sp``): with the flag ``use_sf``
+the stages call it in place of the generic
+:func:`~mbs.core.kernels.state_derivative` (``simulate(..., specialise=True)``).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from scipy.integrate._ivp import dop853_coefficients
 
 from ..base.codes import MAX_STEPS, NON_FINITE, OK, SINGULAR_MASS, STEP_TOO_SMALL
 from ..base.jit import hot
-from ..base.signatures import USER_FORCE_TYPE, USER_MOTION_TYPE
+from ..base.signatures import SPECIALISED_RHS_TYPE, USER_FORCE_TYPE, USER_MOTION_TYPE
 from ..core.entry import F1, F2, Kernel
 from ..core.kernels import state_derivative
 from .chunk import (
@@ -41,7 +44,7 @@ from .chunk import (
 )
 
 
-def _rk4_chunk(m, ws, uf, um, y, K, W, t0, h, nsteps, out_every, out_y, info):
+def _rk4_chunk(m, ws, uf, um, sf, sp, use_sf, y, K, W, t0, h, nsteps, out_every, out_y, info):
     """Fixed-step RK4: ``nsteps`` steps of ``h`` [s] from ``t0`` [s]; an output every
     ``out_every`` steps. The call resumes after the ``info[I_DONE]`` steps already taken and
     takes at most ``info[I_BUDGET]`` of them (:mod:`mbs.solve.chunk`). ``K`` (4, ny) holds the
@@ -67,7 +70,7 @@ def _rk4_chunk(m, ws, uf, um, y, K, W, t0, h, nsteps, out_every, out_y, info):
                 c = 1.0 if s == 3 else 0.5
                 for i in range(ny):
                     yt[i] = y[i] + c * h * K[s - 1, i]
-            st = state_derivative(m, ws, t + RK4_C[s] * h, yt, K[s], uf, um)
+            st = _derivative(m, ws, uf, um, sf, sp, use_sf, t + RK4_C[s] * h, yt, K[s])
             worst = max(worst, st)
         nfev += 4
         if worst == SINGULAR_MASS:
@@ -167,7 +170,16 @@ def _bounded_step(h, hmax, t, t_end, steps, max_steps):
 
 
 @hot(inline="always")
-def _stages(m, ws, uf, um, A, C, first, stop, K, y, yt, t, h):
+def _derivative(m, ws, uf, um, sf, sp, use_sf, t, y, dy):
+    """dy = f(t, y) and its status: the specialised right-hand side ``sf`` with its numbers
+    ``sp`` when ``use_sf``, else the generic :func:`~mbs.core.kernels.state_derivative`."""
+    if use_sf:
+        return sf(t, y, dy, sp)
+    return state_derivative(m, ws, t, y, dy, uf, um)
+
+
+@hot(inline="always")
+def _stages(m, ws, uf, um, sf, sp, use_sf, A, C, first, stop, K, y, yt, t, h):
     """Stages ``first`` … ``stop`` − 1 of an explicit Runge–Kutta step of ``h`` [s] from
     (t, y): K[s] = f(t + C_s·h, y + h·Σ_j A_sj·K_j), its argument left in ``yt``. Returns the
     worst status of the evaluations and their number; a non-finite first stage f(t, y) stops
@@ -181,7 +193,7 @@ def _stages(m, ws, uf, um, A, C, first, stop, K, y, yt, t, h):
             for j in range(s):
                 acc += h * A[s, j] * K[j, i]
             yt[i] = acc
-        st = state_derivative(m, ws, t + C[s] * h, yt, K[s], uf, um)
+        st = _derivative(m, ws, uf, um, sf, sp, use_sf, t + C[s] * h, yt, K[s])
         if s == 0 and st == NON_FINITE:
             return st, 1
         worst = max(worst, st)
@@ -238,7 +250,8 @@ def _output_due(t_out, nout, t_new):
     return nout < t_out.size and t_out[nout] <= t_new * (1.0 + 1e-15) + 1e-300
 
 
-def _dopri5_chunk(m, ws, uf, um, y, K, W, t0, t_out, rtol, atol, hmax, max_steps, out_y, info):
+def _dopri5_chunk(m, ws, uf, um, sf, sp, use_sf, y, K, W, t0, t_out, rtol, atol, hmax,
+                  max_steps, out_y, info):
     """Adaptive Dormand–Prince 5(4) from ``t0`` [s] through the output times ``t_out`` (> t0)
     with the 4th-order dense output of DOPRI5's contd5.
 
@@ -271,7 +284,8 @@ def _dopri5_chunk(m, ws, uf, um, y, K, W, t0, t_out, rtol, atol, hmax, max_steps
         if status != OK:
             break
         first = 1 if have_k0 else 0  # K[0] = f(t, y) is known after an accepted step
-        worst, evaluations = _stages(m, ws, uf, um, DP_A, DP_C, first, last + 1, K, y, yt, t, h)
+        worst, evaluations = _stages(m, ws, uf, um, sf, sp, use_sf, DP_A, DP_C, first,
+                                     last + 1, K, y, yt, t, h)
         nfev += evaluations
         have_k0 = True
         if evaluations < last + 1 - first:  # f(t, y) is not finite
@@ -322,7 +336,8 @@ def _dopri5_chunk(m, ws, uf, um, y, K, W, t0, t_out, rtol, atol, hmax, max_steps
     info[I_FSAL] = 1.0 if have_k0 else 0.0
 
 
-def _dop853_chunk(m, ws, uf, um, y, K, W, t0, t_out, rtol, atol, hmax, max_steps, out_y, info):
+def _dop853_chunk(m, ws, uf, um, sf, sp, use_sf, y, K, W, t0, t_out, rtol, atol, hmax,
+                  max_steps, out_y, info):
     """Adaptive Dormand–Prince 8(5,3) from ``t0`` [s] through the output times ``t_out``
     (> t0) with the 7th-order dense output of Hairer's DOP853.
 
@@ -359,7 +374,8 @@ def _dop853_chunk(m, ws, uf, um, y, K, W, t0, t_out, rtol, atol, hmax, max_steps
         if status != OK:
             break
         first = 1 if have_k0 else 0  # K[0] = f(t, y) is known after an accepted step
-        worst, evaluations = _stages(m, ws, uf, um, D8_A, D8_C, first, n_stages, K, y, yt, t, h)
+        worst, evaluations = _stages(m, ws, uf, um, sf, sp, use_sf, D8_A, D8_C, first,
+                                     n_stages, K, y, yt, t, h)
         nfev += evaluations
         have_k0 = True
         if evaluations < n_stages - first:  # f(t, y) is not finite
@@ -389,7 +405,8 @@ def _dop853_chunk(m, ws, uf, um, y, K, W, t0, t_out, rtol, atol, hmax, max_steps
         while _output_due(t_out, nout, t_new):
             if not dense_ready:
                 # three more stages, then F = [Δy, h·f0 − Δy, 2Δy − h(f0 + f1), h·D·K]
-                _, evaluations = _stages(m, ws, uf, um, D8_A, D8_C, n_stages, 16, K, y, yo, t, h)
+                _, evaluations = _stages(m, ws, uf, um, sf, sp, use_sf, D8_A, D8_C, n_stages,
+                                         16, K, y, yo, t, h)
                 nfev += evaluations
                 for i in range(ny):
                     dyi = yt[i] - y[i]
@@ -427,14 +444,15 @@ def _dop853_chunk(m, ws, uf, um, y, K, W, t0, t_out, rtol, atol, hmax, max_steps
 
 def _embedded_signature(M, W):
     """The numba signature of the adaptive chunks for model-array type M and workspace type W."""
-    return types.void(M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, F2, F2, types.float64, F1,
-                      types.float64, types.float64, types.float64, types.int64, F2, F1)
+    return types.void(M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, SPECIALISED_RHS_TYPE, F1,
+                      types.boolean, F1, F2, F2, types.float64, F1, types.float64,
+                      types.float64, types.float64, types.int64, F2, F1)
 
 
 #: Classic fixed-step RK4 over one chunk of output samples.
 RK4 = Kernel("rk4", _rk4_chunk, lambda M, W: types.void(
-    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F1, F2, F2, types.float64, types.float64,
-    types.int64, types.int64, F2, F1), hot=True)
+    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, SPECIALISED_RHS_TYPE, F1, types.boolean, F1, F2,
+    F2, types.float64, types.float64, types.int64, types.int64, F2, F1), hot=True)
 #: Dormand–Prince 5(4) with error control and dense output over one chunk.
 DOPRI5 = Kernel("dopri5", _dopri5_chunk, _embedded_signature, hot=True)
 #: Dormand–Prince 8(5,3) with error control and dense output over one chunk.

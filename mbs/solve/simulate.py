@@ -19,8 +19,10 @@ from ..base.codes import (
     STEP_TOO_SMALL,
 )
 from ..base.errors import ModelError
+from ..base.signatures import SPECIALISED_RHS_SIGNATURE, FunctionPointer, no_specialised_rhs
 from ..core.compiled import CompiledModel
 from ..core.entry import PROJECT_SOLVE, RHS, SAMPLES, SOLVE, entry_point, user_functions
+from ..core.specialise import specialise as specialised_rhs
 from .chunk import (
     I_BAD,
     I_BUDGET,
@@ -180,12 +182,18 @@ def chunk_bounds(nt: int, chunks: int) -> np.ndarray:
 def make_result(cm: CompiledModel, method: str, rtol: float, atol: float, t: np.ndarray,
                 y: np.ndarray, qdd: np.ndarray, reactions: np.ndarray, status: int,
                 message: str, info: np.ndarray, wall_time: float, sample_evaluations: int,
-                partial: bool = False) -> Result:
+                partial: bool = False, specialised: bool = False,
+                specialise_reason: str | None = None) -> Result:
     """A :class:`Result` of the samples ``t`` (nt,) [s], states ``y`` (nt, nq + nv), ``qdd``
-    and ``reactions`` (copies), with the counters of ``info`` (:mod:`mbs.solve.chunk`)."""
+    and ``reactions`` (copies), with the counters of ``info`` (:mod:`mbs.solve.chunk`);
+    ``meta["specialised"]``: whether the specialised right-hand side ran, and, when it was
+    asked for but could not, ``meta["specialise_reason"]``."""
     nq = cm.arrays.nq
     meta = {"model": cm.name, "method": method, "rtol": rtol, "atol": atol,
-            "params": _jsonable(cm.params), "sample_evaluations": sample_evaluations}
+            "params": _jsonable(cm.params), "sample_evaluations": sample_evaluations,
+            "specialised": specialised}
+    if specialise_reason is not None:
+        meta["specialise_reason"] = specialise_reason
     if partial:
         meta["partial"] = True
     return Result(
@@ -242,6 +250,7 @@ def simulate(
     max_newton: int = 8,
     accelerations: bool = True,
     on_samples: Callable[[float, Callable[[], Result]], None] | None = None,
+    specialise: bool = False,
 ) -> Result:
     """Integrate ``model`` (an :class:`mbs.Model` or compiled model) from ``t0`` to ``t_end`` [s].
 
@@ -269,6 +278,20 @@ def simulate(
     methods run in ``chunks`` chunks of output samples, each in calls of a step budget set so
     that a call lasts ~0.15 s: Ctrl-C, acting between calls, answers within about that time;
     the budget changes no step and no result.
+
+    ``specialise=True`` (opt-in) makes the numba methods dopri5, dop853 and rk4 evaluate the
+    model's specialised right-hand side (:mod:`mbs.core.specialise`: straight-line code
+    generated for the model's structure, its numbers read from an array) in place of the
+    generic kernels; the samples' accelerations and reactions still come from the generic
+    ones, and the steps are those of the generic path to round-off. The trade-off: the
+    rotor_column run-up costs ~0.06 µs per evaluation instead of ~1 µs, but the generated
+    function is compiled once per *structure* (a few seconds for rotor_column, ~10 s near
+    :data:`~mbs.core.specialise.MAX_COORDINATES` coordinates; cached on disk beside numba's
+    cache, so later processes and models of equal structure load it), on top of the generic
+    kernels, which a run compiles anyway. It pays for long runs and sweeps of one model, not
+    for a single short run. A model out of its scope (flexible bodies, user forces, user or
+    sampled laws, too many coordinates) and the other methods run the generic path;
+    ``result.meta["specialised"]`` says which ran and, when not the specialised one, why.
 
     ``on_samples(t, samples)``, when given, is called after each of those calls (at the
     progress update, every ~0.15 s of integration) with the time t [s] of the last sample
@@ -307,6 +330,8 @@ def simulate(
         raise ModelError(f"simulate: rho_inf must be in [0, 1], got {rho_inf}")
     newton_tol = _positive(newton_tol, "newton_tol", "")
     max_newton = positive_int(max_newton, "simulate: max_newton")
+    if not isinstance(specialise, (bool, np.bool_)):
+        raise ModelError(f"simulate: specialise must be True or False, got {specialise!r}")
     if on_samples is not None and not callable(on_samples):
         raise ModelError(f"simulate: on_samples must be a function (t, samples), got "
                          f"{type(on_samples).__name__}")
@@ -322,6 +347,7 @@ def simulate(
     a = cm.arrays
     ws = cm.new_workspace()
     uf, um = user_functions(cm)
+    sf, sp, use_sf, why = _specialised(cm, method, specialise)
     ny = y.size
     nt = t_grid.size
     out_y = np.full((nt, ny), np.nan)
@@ -352,7 +378,8 @@ def simulate(
         evaluate_up_to(n)
         return make_result(cm, method, rtol, atol, t_grid[:n], out_y[:n], out_qdd[:n],
                            out_reac[:n], status, message, info, time.perf_counter() - wall0,
-                           evaluated[0], partial)
+                           evaluated[0], partial, specialised=use_sf,
+                           specialise_reason=why if specialise and not use_sf else None)
 
     def samples_so_far() -> Result:
         """The samples computed so far, as a partial Result (see ``on_samples``)."""
@@ -391,8 +418,9 @@ def simulate(
                     budget.start()
                     if method == "rk4":
                         nsteps = (c1 - c0) * per_out
-                        chunk_kernel(a, ws, uf, um, y, stages, scratch, t_grid[c0 - 1], h_step,
-                                     nsteps, per_out, out_y[c0:c1], info)
+                        chunk_kernel(a, ws, uf, um, sf, sp, use_sf, y, stages, scratch,
+                                     t_grid[c0 - 1], h_step, nsteps, per_out, out_y[c0:c1],
+                                     info)
                         filled = c0 + int(info[I_NOUT])
                         done = info[I_DONE] >= nsteps
                     elif method == "genalpha":
@@ -404,8 +432,8 @@ def simulate(
                         done = info[I_DONE] >= nsteps
                     else:
                         k = filled  # the first sample this call writes
-                        chunk_kernel(a, ws, uf, um, y, stages, scratch, t_call, t_grid[k:c1],
-                                     rtol, atol, float(max_step),
+                        chunk_kernel(a, ws, uf, um, sf, sp, use_sf, y, stages, scratch, t_call,
+                                     t_grid[k:c1], rtol, atol, float(max_step),
                                      int(max_steps - info[I_STEPS]), out_y[k:c1], info)
                         filled = k + int(info[I_NOUT])
                         t_call = float(info[I_T])
@@ -430,6 +458,26 @@ def simulate(
         info[I_NFEV] = nfev
     prog.close()
     return result(filled, status, message)
+
+
+_GENERIC = {}  # the placeholder function pointer and numbers of the generic path
+
+
+def _specialised(cm: CompiledModel, method: str, wanted: bool):
+    """(pointer, numbers, flag, reason) of the right-hand side the explicit chunks call: the
+    model's specialised one when ``wanted`` and possible, else the placeholder with the flag
+    off and the reason."""
+    if not _GENERIC:
+        _GENERIC["args"] = (FunctionPointer(no_specialised_rhs, SPECIALISED_RHS_SIGNATURE),
+                            np.zeros(1))
+    if not wanted:
+        return (*_GENERIC["args"], False, "")
+    if method not in ("dopri5", "dop853", "rk4"):
+        return (*_GENERIC["args"], False, f"method {method!r} runs the generic kernels only")
+    rhs, reason = specialised_rhs(cm)
+    if rhs is None:
+        return (*_GENERIC["args"], False, reason)
+    return rhs.pointer, rhs.params, True, ""
 
 
 def _jsonable(params: dict) -> dict:
