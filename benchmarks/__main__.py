@@ -5,7 +5,9 @@ Everything runs in one process, each engine after its JIT warm-up, side by side:
 1. ``rotor_column`` 20 s run-up (τ = 1.7): mbs (dopri5, dop853, generalized-α) against scipy's
    LSODA and DOP853 on the hand-coded numpy Eq. 3 (:mod:`benchmarks.bench_rotor_column`) and against
    Exudyn built from its own items (:mod:`benchmarks.bench_peers`), every method at the loosest
-   setting that keeps |ΔΩ(20 s)| < 1e-3 rad/s against DOP853 at rtol 1e-12;
+   setting that keeps |ΔΩ(20 s)| < 1e-3 rad/s against DOP853 at rtol 1e-12; and in mbs's own
+   dop853 loop, the hand-coded numba Eq. 3 beside the engine's generic and specialised
+   right-hand sides (:mod:`benchmarks.bench_specialise`);
 2. ``wind_turbine`` earthquake (10 s), when that model imports: explicit dopri5 and dop853
    against implicit generalized-α at the accuracy of :mod:`benchmarks.bench_wind_turbine`;
 3. forward dynamics of N-link chains, mbs against Pinocchio (:mod:`benchmarks.bench_chain`);
@@ -28,7 +30,14 @@ import numpy as np
 
 import mbs
 
-from . import bench_chain, bench_peers, bench_rotor_column, bench_startup, bench_viewer
+from . import (
+    bench_chain,
+    bench_peers,
+    bench_rotor_column,
+    bench_specialise,
+    bench_startup,
+    bench_viewer,
+)
 from .common import machine, peer_versions, table, time_rows
 
 COLUMNS = ["model", "integrator", "setting", "wall [s]", "× real time", "steps", "rhs evals",
@@ -196,6 +205,7 @@ def report(quick: bool = False) -> str:
     time_rows(rotor_rows, 1 if quick else 5)  # mbs, scipy and Exudyn in turn, each round
     bench_rotor_column.add_speedups(rotor_rows)
     _per_eval(rotor_rows, rotor["t_end"])
+    special = bench_specialise.run(quick)
     turbine_out = turbine(quick)
     chain = bench_chain.run(quick=quick)
     startup = bench_startup.run(quick, cold=not quick)
@@ -242,6 +252,15 @@ def report(quick: bool = False) -> str:
                f"dopri5 at rtol {bench_rotor_column.TIGHT:g}: |ΔΩ| = {a['omega']:.2g} rad/s, "
                f"|Δq4| = {a['angle']:.2g} rad, q1–q3 within {a['q123_relative']:.2g} "
                "relative.")
+    out += ["", "## Specialised right-hand side", "",
+            f"rotor_column {special['t_end']:g} s run-up in mbs's dop853 loop: the hand-coded "
+            "numba Eq. 3 and the specialised right-hand side (generated for the model's "
+            "structure, `simulate(..., specialise=True)`) through the same function pointer, "
+            "the generic `state_derivative` inlined; equal steps at each tolerance.", "",
+            table(special["rows"], bench_specialise.COLUMNS), "",
+            "; ".join(f"{s}: specialised ÷ hand-coded {r['specialised_over_hand']:.2f}, "
+                      f"generic ÷ specialised {r['generic_over_specialised']:.1f}"
+                      for s, r in special["ratios"].items()) + "."]
     if "skipped" in peers:
         out += ["", peers["skipped"]]
     else:

@@ -69,6 +69,19 @@ def test_exudyn_rotor_runs_and_agrees_with_eq3(rotor):
     assert out["agreement"]["omega"] < 1e-5
 
 
+def test_specialised_rows_run_the_same_steps_as_the_hand_coded_eq3():
+    from benchmarks import bench_specialise
+
+    out = bench_specialise.run(quick=True, t_end=T, repeat=1)
+    assert [r["right-hand side"] for r in out["rows"]] == [
+        bench_specialise.HAND, bench_specialise.GENERIC, bench_specialise.SPECIALISED] * 2
+    for k in (0, 3):  # per tolerance: the same steps and evaluations, the same answer
+        rows = out["rows"][k:k + 3]
+        assert len({(r["steps"], r["rhs evals"]) for r in rows}) == 1
+        assert all(r["ΔΩ error [rad/s]"] < bench_rotor_column.ACCURACY for r in rows)
+    assert set(out["ratios"]) == {out["rows"][0]["setting"], out["rows"][3]["setting"]}
+
+
 def test_peers_skip_cleanly_when_absent(monkeypatch):
     monkeypatch.setattr(bench_peers, "peer", lambda name: None)
     assert bench_peers.run(np.zeros(8), quick=True, t_end=T)["skipped"].startswith("Exudyn")

@@ -217,3 +217,22 @@ def test_a_second_process_loads_the_kernel_from_numbas_cache():
                          env=dict(os.environ), check=True)
     hits, misses = map(int, out.stdout.split())
     assert hits == 1 and misses == 0
+
+
+def test_mbs_run_specialise_equals_the_generic_run(tmp_path):
+    def run(*extra):
+        out = tmp_path / ("fast" if extra else "generic")
+        p = subprocess.run([sys.executable, "-m", "mbs", "run", "rotor_column", "--scenario",
+                            "earthquake", "--t-end", "1", "--set", "quake_start=0.2", "--out",
+                            str(out), "--no-progress", "--no-plots", "--no-viewer", *extra],
+                           capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr
+        return mbs.Result.load(out / "result.npz")
+
+    fast, generic = run("--specialise"), run()
+    assert fast.meta["specialised"] and not generic.meta["specialised"]
+    assert fast.nsteps == generic.nsteps
+    assert _rel(fast.q, generic.q) < 1e-10 and _rel(fast.reactions, generic.reactions) < 1e-10
+    help_text = subprocess.run([sys.executable, "-m", "mbs", "run", "--help"],
+                               capture_output=True, text=True, timeout=600).stdout
+    assert "--specialise" in help_text

@@ -243,7 +243,11 @@ def cmd_run(args) -> int:
         raise UsageError(f"--fps must be > 0 and finite, got {args.fps}")
     cm, result, figures = run_scenario(module, scenario, params, t_end, progress=progress,
                                        method=args.method, checkpoint=checkpoint,
-                                       rtol=args.rtol, atol=args.atol)
+                                       rtol=args.rtol, atol=args.atol,
+                                       specialise=args.specialise)
+    if args.specialise and not result.meta.get("specialised"):
+        print(f"[mbs] --specialise: the generic kernels ran instead: "
+              f"{result.meta.get('specialise_reason')}", file=sys.stderr)
     interrupted = result.status == INTERRUPTED
     reactions = {}
     for k, name in enumerate(result.reaction_names):
@@ -402,6 +406,13 @@ def _build(epilogs: dict[str, str] | None = None):
     r.add_argument("--atol", type=float, metavar="A",
                    help=f"absolute tolerance of the adaptive methods (default: the scenario's, "
                         f"else {ATOL:g})")
+    r.add_argument("--specialise", action="store_true",
+                   help="integrate with the model's specialised right-hand side: straight-line "
+                        "code generated for its structure (rigid bodies, closed-form laws; "
+                        "dopri5, dop853, rk4), an order of magnitude faster per evaluation on "
+                        "small models, compiled once per structure (seconds; cached) on top of "
+                        "the generic kernels (default: the generic kernels; a model out of "
+                        "scope runs them with a note why)")
     r.add_argument("--no-progress", action="store_true",
                    help="no progress bar on stderr (default: shown on a terminal for runs "
                         "over 2 s)")

@@ -197,8 +197,8 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
                  progress: bool | None = False, method: str | None = None,
                  checkpoint: Checkpoint | None = None, settings: Mapping | None = None,
                  visuals: bool = True, previous: CompiledModel | None = None,
-                 rtol: float | None = None,
-                 atol: float | None = None) -> tuple[CompiledModel, Result, dict]:
+                 rtol: float | None = None, atol: float | None = None,
+                 specialise: bool = False) -> tuple[CompiledModel, Result, dict]:
     """Build, prepare, compile and simulate one scenario of a model module; summarize it.
 
     ``params`` are parameter overrides (resolved over the defaults and the scenario's own
@@ -207,7 +207,9 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     (:func:`simulation_settings`: ``dt_out``, ``method``, ``rtol``, ``atol``, ``h``,
     ``max_step``; without them :func:`mbs.simulate`'s defaults), each overridden by
     ``settings`` (a dict of those keys, e.g. ``simulation_settings(module, scenario,
-    sweep=True)``) and then by ``method``, ``rtol`` and ``atol`` when given. The module's hooks
+    sweep=True)``) and then by ``method``, ``rtol`` and ``atol`` when given; ``specialise``
+    runs the model's specialised right-hand side (``simulate(..., specialise=True)``). The
+    module's hooks
     ``prepare(model, scenario, params)``, ``initial_state(compiled, params, scenario) -> (q0,
     v0)``, ``sensors(result, params, scenario, compiled)`` and
     ``summary(result, params, scenario)`` are called when present. A ``checkpoint``
@@ -278,6 +280,8 @@ def prepare_scenario(module: ModuleType, scenario: str | None, params: Mapping,
     for key, value in (("rtol", rtol), ("atol", atol)):
         if value is not None:
             kw[key] = value
+    if specialise:
+        kw["specialise"] = True
     if visuals or not _takes_visuals(module):
         model = module.build(**params)
     else:
