@@ -99,6 +99,12 @@ def test_rhs_equals_generic_and_reference_on_random_trees(case):
 def test_rhs_equals_generic_reference_and_eq3_on_rotor_column():
     rng = np.random.default_rng(11)
     cm = _check_model(rc.build(visuals=False), rng)
+    source = generate(cm).source
+    # straight-line code: no loops, one cos and one sin, the massless frames and the zero
+    # entries gone (Eq. 3 itself is 8 lines)
+    assert "for " not in source and "while " not in source
+    assert source.count("np.cos(") == source.count("np.sin(") == 1
+    assert source.count("\n") < 100
     eq3 = rc.eq3_rhs()
     for _ in range(3):
         y = rng.normal(size=8) * [1e-3, 1e-3, 1e-3, 3.0, 1e-2, 1e-2, 1e-2, 30.0]

@@ -12,7 +12,7 @@ M_FF·q̈_F = S_F − B_F − M_FP·q̈_P (Eq. 13) — with the tree unrolled, t
 every entry that is structurally zero (a zero mass-centre offset or marker offset, an identity
 marker orientation, an axis along a coordinate axis, zero off-diagonal inertia, a massless
 frame) left out of the code by :mod:`mbs.core.straight_line`. M_FF is factorised unrolled as
-L·D·Lᵀ (Golub & Van Loan (2013) Alg. 4.1.2: no square roots; a pivot that is not > 0 is
+L·D·Lᵀ (Golub & Van Loan (2013) §4.1.2: no square roots; a pivot that is not > 0 is
 ``SINGULAR_MASS``, as the generic Cholesky's). The prescribed coordinates' laws with closed
 forms (:mod:`mbs.core.motion`: constant, polynomial, harmonic pulse, spin-up) are evaluated in
 the code. The reactions S_P are not formed: the samples' accelerations and reactions come from
@@ -80,11 +80,12 @@ from .straight_line import (
 )
 
 #: The most velocity coordinates a model may have for a specialised right-hand side. The
-#: unrolled code grows with the bodies' supports and the factorisation with nF³; numba's cold
-#: compile of the generated function (measured on 2 cores, ``tests/test_specialise.py`` trees)
-#: passes ~10 s near 30 coordinates, where the generic kernel's loops cost little more per
-#: coordinate than straight-line code.
-MAX_COORDINATES = 30
+#: unrolled code grows as the cube of the coordinates of a chain (the Jacobian columns of every
+#: body, Σ J_bᵀ M_b J_b, the factorisation), and numba's cold compile of it at ~6–9 ms a line
+#: (2 cores, NUMBA_OPT 1) with it: 80 lines for rotor_column (0.6 s), ~1000–1850 lines for the
+#: random trees of 9–12 coordinates of ``tests/test_specialise.py`` (8–11 s), 2900 lines for a
+#: 12-link chain, 7300 for 20 links, 15 300 for 30 — a minute or more, more than a run saves.
+MAX_COORDINATES = 12
 
 #: Changes with every change of the generated code's meaning (part of the cache key).
 GENERATOR_VERSION = "1"
@@ -180,6 +181,8 @@ class _Generator:
 
     # -- the program ------------------------------------------------------------------------
     def run(self) -> list[str]:
+        """The lines of the function body: the state read, the laws, the kinematics, the
+        forces, the assembly, the solve (Eq. 13) and dy written, dead code dropped."""
         a, prog = self.a, self.prog
         nq, nv = a.nq, a.nv
         q = [prog.assign(f"q{i}", f"y[{i}]") for i in range(nq)]

@@ -284,12 +284,14 @@ def simulate(
     generated for the model's structure, its numbers read from an array) in place of the
     generic kernels; the samples' accelerations and reactions still come from the generic
     ones, and the steps are those of the generic path to round-off. The trade-off: the
-    rotor_column run-up costs ~0.06 µs per evaluation instead of ~1 µs, but the generated
-    function is compiled once per *structure* (a few seconds for rotor_column, ~10 s near
-    :data:`~mbs.core.specialise.MAX_COORDINATES` coordinates; cached on disk beside numba's
-    cache, so later processes and models of equal structure load it), on top of the generic
-    kernels, which a run compiles anyway. It pays for long runs and sweeps of one model, not
-    for a single short run. A model out of its scope (flexible bodies, user forces, user or
+    rotor_column run-up with dop853 costs what the hand-coded Eq. 3 costs in the same loop
+    (within 1.2×; ~20× less than the generic path per evaluation at tight tolerances,
+    ``python -m benchmarks.bench_specialise``), but the generated function is compiled once per
+    *structure* (0.6 s for rotor_column, 8–11 s for random trees of 9–12 coordinates, the limit
+    :data:`~mbs.core.specialise.MAX_COORDINATES`; cached on disk beside numba's cache, so later
+    processes and models of equal structure load it), on top of the generic kernels, which a
+    run compiles anyway. It pays for long runs and sweeps of one model, not for a single short
+    run. A model out of its scope (flexible bodies, user forces, user or
     sampled laws, too many coordinates) and the other methods run the generic path;
     ``result.meta["specialised"]`` says which ran and, when not the specialised one, why.
 
