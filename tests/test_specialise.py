@@ -242,3 +242,8 @@ def test_mbs_run_specialise_equals_the_generic_run(tmp_path):
     help_text = subprocess.run([sys.executable, "-m", "mbs", "run", "--help"],
                                capture_output=True, text=True, timeout=600).stdout
     assert "--specialise" in help_text
+
+
+def test_specialise_must_be_a_flag():
+    with pytest.raises(mbs.ModelError, match="specialise must be True or False"):
+        mbs.simulate(rc.build(visuals=False), 0.1, specialise="yes")

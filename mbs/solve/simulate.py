@@ -285,7 +285,7 @@ def simulate(
     generic kernels; the samples' accelerations and reactions still come from the generic
     ones, and the steps are those of the generic path to round-off. The trade-off: the
     rotor_column run-up with dop853 costs what the hand-coded Eq. 3 costs in the same loop
-    (within 1.2×; ~20× less than the generic path per evaluation at tight tolerances,
+    (within 1.2×; 15–20× less than the generic path per evaluation at tight tolerances,
     ``python -m benchmarks.bench_specialise``), but the generated function is compiled once per
     *structure* (0.6 s for rotor_column, 8–11 s for random trees of 9–12 coordinates, the limit
     :data:`~mbs.core.specialise.MAX_COORDINATES`; cached on disk beside numba's cache, so later
