@@ -39,6 +39,20 @@ def test_a_parameter_grid_equals_its_single_runs(method):
     assert len({round(float(b.coord("q4", 1)[-1]), 6) for b in batched}) == 4
 
 
+def test_specialised_cases_equal_their_specialised_single_runs():
+    """With ``specialise``, the cases of one structure share their generated right-hand side,
+    each with its own numbers: each equals its own specialised run."""
+    cms = [rc.build(tau=tau, visuals=False).compile() for tau in (2.0, 7.0, 12.0)]
+    kw = {"rtol": 1e-5, "atol": 1e-7, "dt_out": 0.05, "specialise": True}
+    batched = simulate_many(cms, 6.0, **kw, progress=False)
+    for cm, b in zip(cms, batched, strict=True):
+        single = mbs.simulate(cm, 6.0, method="dop853", **kw, progress=False)
+        assert b.meta["specialised"] and single.meta["specialised"]
+        _same(b, single)
+    with pytest.raises(mbs.ModelError, match="specialise must be True or False"):
+        simulate_many(cms, 1.0, specialise="yes")
+
+
 def test_initial_states_of_a_random_tree_with_free_joints(rng):
     """An ensemble of initial states of one random tree (free joints: quaternions kept of
     unit norm) equals its single runs."""

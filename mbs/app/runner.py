@@ -31,7 +31,8 @@ PARTIAL_FILE = "result.partial.npz"
 RUN_MARKERS = ("summary.json", "result.npz", PARTIAL_FILE)
 #: The simulation settings a scenario may give (besides ``t_end``), and that its ``"sweep"``
 #: entry may override for the runs of a parameter sweep (see :func:`simulation_settings`).
-SETTINGS = ("dt_out", "method", "rtol", "atol", "h", "max_step", "chunks", "accelerations")
+SETTINGS = ("dt_out", "method", "rtol", "atol", "h", "max_step", "chunks", "accelerations",
+            "specialise")
 #: A checkpoint waits at least this many times as long as its last save took [-], so that
 #: saving the samples of a long run takes at most about 1/10 of its time.
 CHECKPOINT_COST_RATIO = 10.0
@@ -167,7 +168,8 @@ def simulation_settings(module: ModuleType, scenario: str, sweep: bool = False) 
     """The keyword arguments of :func:`mbs.simulate` for a run of ``scenario``: its ``dt_out``
     [s], ``method`` (default "dopri5"), and ``rtol``, ``atol``, ``h`` [s], ``max_step`` [s],
     ``chunks``, ``accelerations`` (False: the samples' q̈ and reactions are not evaluated,
-    for runs whose figures do not need them) when it gives them. With ``sweep`` the scenario's
+    for runs whose figures do not need them), ``specialise`` (True: the model's specialised
+    right-hand side, :mod:`mbs.core.specialise`) when it gives them. With ``sweep`` the scenario's
     ``"sweep"`` entry, when there is one (a dict of the same keys), overrides them: the
     accuracy and the output sampling that the figures of a parameter sweep need (e.g. a
     looser ``rtol`` and a sparser ``dt_out`` than a run that is looked at). An unknown key in
@@ -232,7 +234,8 @@ def run_scenario(module: ModuleType, scenario: str, params: Mapping, t_end: floa
     from ..solve.simulate import simulate  # here: `mbs --help` answers before numba loads
 
     case = prepare_scenario(module, scenario, params, t_end, method=method, settings=settings,
-                            visuals=visuals, previous=previous, rtol=rtol, atol=atol)
+                            visuals=visuals, previous=previous, rtol=rtol, atol=atol,
+                            specialise=specialise)
     if checkpoint is not None:
         checkpoint.start(case.meta)
     hook = checkpoint if checkpoint is not None and checkpoint.active else None
@@ -259,7 +262,7 @@ def prepare_scenario(module: ModuleType, scenario: str | None, params: Mapping,
                      t_end: float | None = None, *, method: str | None = None,
                      settings: Mapping | None = None, visuals: bool = True,
                      previous: CompiledModel | None = None, rtol: float | None = None,
-                     atol: float | None = None) -> PreparedCase:
+                     atol: float | None = None, specialise: bool = False) -> PreparedCase:
     """The first half of :func:`run_scenario` (same arguments): build, prepare and compile the
     model, and find its simulation settings and initial state; nothing is simulated."""
     # imported here: `mbs --help` and the argument checks answer before numba loads

@@ -429,7 +429,7 @@ def run_case(model_name: str, scenario: str | None, params: Mapping,
 
 #: The settings with which cases run together through :func:`mbs.simulate_many`.
 _ENSEMBLE_SETTINGS = {"dt_out", "method", "rtol", "atol", "max_step", "chunks", "accelerations",
-                      "q0", "v0"}
+                      "specialise", "q0", "v0"}
 
 
 def _ensemble_key(case: _Case):

@@ -20,7 +20,7 @@ from numba.extending import overload
 
 from ..base.codes import OK
 from ..base.jit import hot
-from ..base.signatures import USER_FORCE_TYPE, USER_MOTION_TYPE
+from ..base.signatures import SPECIALISED_RHS_TYPE, USER_FORCE_TYPE, USER_MOTION_TYPE
 from ..core.compiled import ModelArrays
 from ..core.entry import F1, F2, Kernel
 from .chunk import I_BUDGET, I_FSAL, I_NOUT, I_STATUS, I_STEPS
@@ -68,8 +68,8 @@ def _case_arrays_kernel(stacked, c):
     return namespace["impl"]
 
 
-def integrate_cases(stacked, ws, uf, um, y, K, W, t_grid, bounds, rtol, atol, hmax,
-                    max_steps, out_y, info, first, stop, method):
+def integrate_cases(stacked, ws, uf, um, sf, sp, use_sf, y, K, W, t_grid, bounds, rtol, atol,
+                    hmax, max_steps, out_y, info, first, stop, method):
     """Integrate cases ``first`` … ``stop`` − 1 one after another over the output times
     ``t_grid`` [s]: case c from its state ``y[c]`` at ``t_grid[0]`` (on its laws, its sample
     0 written already; its state at the end left there) into its samples ``out_y[c]`` (nt,
@@ -79,7 +79,9 @@ def integrate_cases(stacked, ws, uf, um, y, K, W, t_grid, bounds, rtol, atol, hm
     indices ``bounds`` as :func:`mbs.simulate` does (each chunk's last step ends on its last
     sample), each chunk in one call of the single-run chunk kernel, so that the steps are
     those of ``simulate`` with the same ``chunks``. ``method``: :data:`METHOD_DOPRI5` or
-    :data:`METHOD_DOP853`; ``K`` and ``W`` are the chunk's stages and scratch, shared."""
+    :data:`METHOD_DOP853`; ``K`` and ``W`` are the chunk's stages and scratch, shared. With
+    ``use_sf`` the cases' specialised right-hand side ``sf`` (one structure) runs, case c with
+    its numbers ``sp[c]`` (:mod:`mbs.core.specialise`)."""
     for c in range(first, stop):
         m = case_arrays(stacked, c)
         case_info = info[c]
@@ -95,11 +97,11 @@ def integrate_cases(stacked, ws, uf, um, y, K, W, t_grid, bounds, rtol, atol, hm
             # max_steps with MAX_STEPS, as simulate's next call would
             case_info[I_BUDGET] = remaining + 1.0
             if method == METHOD_DOP853:
-                _dop853(m, ws, uf, um, y[c], K, W, t_grid[c0 - 1], t_grid[c0:c1], rtol, atol,
-                        hmax, remaining, out_y[c, c0:c1], case_info)
+                _dop853(m, ws, uf, um, sf, sp[c], use_sf, y[c], K, W, t_grid[c0 - 1],
+                        t_grid[c0:c1], rtol, atol, hmax, remaining, out_y[c, c0:c1], case_info)
             else:
-                _dopri5(m, ws, uf, um, y[c], K, W, t_grid[c0 - 1], t_grid[c0:c1], rtol, atol,
-                        hmax, remaining, out_y[c, c0:c1], case_info)
+                _dopri5(m, ws, uf, um, sf, sp[c], use_sf, y[c], K, W, t_grid[c0 - 1],
+                        t_grid[c0:c1], rtol, atol, hmax, remaining, out_y[c, c0:c1], case_info)
             filled = c0 + int(case_info[I_NOUT])
             if case_info[I_STATUS] != OK:
                 break
@@ -108,6 +110,7 @@ def integrate_cases(stacked, ws, uf, um, y, K, W, t_grid, bounds, rtol, atol, hm
 
 #: The batched adaptive integrators (:func:`integrate_cases`).
 MANY = Kernel("many", integrate_cases, lambda M, W: types.void(
-    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, F2, F2, F2, F1, I1, types.float64,
+    M, W, USER_FORCE_TYPE, USER_MOTION_TYPE, SPECIALISED_RHS_TYPE, F2, types.boolean, F2, F2,
+    F2, F1, I1, types.float64,
     types.float64, types.float64, types.int64, F3, F2, types.int64, types.int64,
     types.int64), hot=True)

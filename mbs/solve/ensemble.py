@@ -36,6 +36,7 @@ from .explicit import SCRATCH_ROWS, STAGE_ROWS
 from .result import Result
 from .simulate import (
     _Progress,
+    _specialised,
     as_compiled,
     check_max_step,
     chunk_bounds,
@@ -81,11 +82,15 @@ def _cases(models, q0, v0) -> tuple[list[CompiledModel], list[np.ndarray]]:
     return compiled, states
 
 
-def _group_key(cm: CompiledModel) -> tuple:
+def _group_key(cm: CompiledModel, rhs: tuple) -> tuple:
     """Cases with equal keys run in one stacked call: equal array types and shapes, equal
-    scalar fields, the same user functions."""
+    scalar fields, the same user functions, and, with ``specialise``, the same specialised
+    right-hand side (``rhs`` of :func:`mbs.solve.simulate._specialised`: one structure)."""
     shapes = tuple(a.shape if isinstance(a, np.ndarray) else a for a in cm.arrays)
-    return array_layout(cm.arrays), shapes, id(cm.user_force), id(cm.user_motion)
+    pointer, numbers, use_sf, _ = rhs
+    specialised = (pointer.address if use_sf else None, numbers.shape)
+    return (array_layout(cm.arrays), shapes, id(cm.user_force), id(cm.user_motion),
+            specialised)
 
 
 def simulate_many(
@@ -104,6 +109,7 @@ def simulate_many(
     t0: float = 0.0,
     chunks: int = 50,
     accelerations: bool = True,
+    specialise: bool = False,
     progress: bool | None = None,
 ) -> list[Result]:
     """Integrate many independent cases of one model from ``t0`` to ``t_end`` [s]; one
@@ -120,7 +126,9 @@ def simulate_many(
     ``max_samples``, ``chunks`` and ``accelerations`` as in :func:`mbs.simulate`: each case's
     samples are those ``simulate(model, t_end, method=method, ...)`` with the same arguments
     gives it on its own (the same steps, chunk ends included; ``nfev`` too), its
-    ``wall_time`` its share of the call that integrated it.
+    ``wall_time`` its share of the call that integrated it. ``specialise`` as in
+    :func:`mbs.simulate`: the cases' specialised right-hand side (one per structure, each case
+    with its own numbers).
 
     A call integrates the cases that take about :data:`CALL_SECONDS`; Ctrl-C between calls
     ends the ensemble: the cases integrated so far are complete, the others have status 1
@@ -141,11 +149,15 @@ def simulate_many(
     n_out = output_intervals("simulate_many", span, dt_out, max_samples)
     check_max_step("simulate_many", method, span, max_step, max_steps)
     chunks = positive_int(chunks, "simulate_many: chunks")
+    if not isinstance(specialise, (bool, np.bool_)):
+        raise ModelError(f"simulate_many: specialise must be True or False, got "
+                         f"{specialise!r}")
     compiled, states = _cases(models, q0, v0)
     t_grid = t0 + span * np.arange(n_out + 1) / n_out
     groups: dict[tuple, list[int]] = {}
+    rhs = [_specialised(cm, method, bool(specialise)) for cm in compiled]
     for c, cm in enumerate(compiled):
-        groups.setdefault(_group_key(cm), []).append(c)
+        groups.setdefault(_group_key(cm, rhs[c]), []).append(c)
     results: list[Result | None] = [None] * len(compiled)
     prog = _Progress(progress, "[mbs] simulate_many", float(len(compiled)), unit="cases")
     done = [0]
@@ -153,7 +165,8 @@ def simulate_many(
     try:
         for members in groups.values():
             interrupted = _run_group([compiled[c] for c in members],
-                                     [states[c] for c in members], t_grid, method, rtol, atol,
+                                     [states[c] for c in members], [rhs[c] for c in members],
+                                     bool(specialise), t_grid, method, rtol, atol,
                                      max_step, max_steps, chunks, accelerations, results,
                                      members, prog, done, interrupted)
     finally:
@@ -161,7 +174,8 @@ def simulate_many(
     return results
 
 
-def _run_group(cms: list[CompiledModel], states: list[np.ndarray], t_grid: np.ndarray,
+def _run_group(cms: list[CompiledModel], states: list[np.ndarray], rhs: list[tuple],
+               specialise: bool, t_grid: np.ndarray,
                method: str, rtol: float, atol: float, max_step: float, max_steps: int,
                chunks: int, accelerations: bool, results: list, where: list[int], prog: _Progress,
                done: list[int], interrupted: bool) -> bool:
@@ -189,6 +203,8 @@ def _run_group(cms: list[CompiledModel], states: list[np.ndarray], t_grid: np.nd
     status0 = info[:, I_STATUS].astype(int)
     stacked = stack_arrays([cm.arrays for cm in cms])
     kernel = compiled_kernel(MANY, (numba.typeof(stacked), numba.typeof(ws)))
+    sf, _, use_sf, why = rhs[0]
+    sp = np.ascontiguousarray(np.stack([r[1] for r in rhs]))
     stages = np.empty((STAGE_ROWS[method], ny))
     scratch = np.empty((SCRATCH_ROWS[method], ny))
     bounds = chunk_bounds(nt, chunks)
@@ -199,9 +215,9 @@ def _run_group(cms: list[CompiledModel], states: list[np.ndarray], t_grid: np.nd
         while integrated < n and not interrupted:
             stop = min(n, integrated + per_call)
             w0 = time.perf_counter()
-            kernel(stacked, ws, uf, um, y, stages, scratch, t_grid, bounds, float(rtol),
-                   float(atol), float(max_step), int(max_steps), out, info, integrated, stop,
-                   ENSEMBLE_METHODS[method])
+            kernel(stacked, ws, uf, um, sf, sp, use_sf, y, stages, scratch, t_grid, bounds,
+                   float(rtol), float(atol), float(max_step), int(max_steps), out, info,
+                   integrated, stop, ENSEMBLE_METHODS[method])
             elapsed = time.perf_counter() - w0
             wall[integrated:stop] = elapsed / (stop - integrated)
             per_call = max(1, min(8 * per_call, int((stop - integrated) * CALL_SECONDS
@@ -234,5 +250,7 @@ def _run_group(cms: list[CompiledModel], states: list[np.ndarray], t_grid: np.nd
         results[where[c]] = make_result(cm, method, rtol, atol, t_grid[:filled],
                                         out[c, :filled], out_qdd[c, :filled],
                                         out_reac[c, :filled], status, message, info[c],
-                                        float(wall[c]), evaluated)
+                                        float(wall[c]), evaluated, specialised=use_sf,
+                                        specialise_reason=why if specialise and not use_sf
+                                        else None)
     return interrupted

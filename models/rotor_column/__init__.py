@@ -46,10 +46,12 @@ __all__ = ["COORDS", "FIGURES", "PAPER_DATA", "PARAMETERS", "RULES", "SCENARIOS"
 #: rtol 1e-6 (a quarter of those at the former 1e-8); samples every 10 ms (the scenario's 5 ms
 #: halved) keep the peaks of :func:`summary` within 1.2 % (|q1|) and 0.1 % (the rotor relative
 #: to the stator) of theirs, the time Ω passes ω1 within 5 ms, and the captured flag; a case
-#: integrates in one call (``chunks`` 1: no progress bar to update), and its samples' q̈ are not
-#: evaluated (``accelerations`` False: :func:`summary` reads q and q̇ only).
+#: integrates in one call (``chunks`` 1: no progress bar to update), its samples' q̈ are not
+#: evaluated (``accelerations`` False: :func:`summary` reads q and q̇ only), and it runs the
+#: model's specialised right-hand side (``specialise``: one generated function for all the
+#: cases of a grid, each with its own numbers; the steps of the generic path to round-off).
 SWEEP = {"method": "dop853", "rtol": 1e-4, "atol": 1e-6, "dt_out": 0.01, "chunks": 1,
-         "accelerations": False}
+         "accelerations": False, "specialise": True}
 
 SCENARIOS = {
     "runup": {
