@@ -134,3 +134,13 @@ def test_a_batch_integrated_together_gives_the_records_of_single_cases(accuracy)
         assert rec.pop("wall_time") > 0.0 and alone.pop("wall_time") > 0.0
         assert rec == alone, case
     assert [r["status"] for r in together] == ["ok", "ok", "error", "ok", "ok"]
+
+
+def test_no_plot_writes_the_table_only(tmp_path):
+    """``plot=False`` (``mbs sweep --no-plot``): the cases file and the table, no map."""
+    from mbs.app.sweep import PLOT_FILE
+
+    sweep("rotor_column", {"tau": [2.0, 4.0]}, t_end=0.5, workers=0, out=tmp_path,
+          progress=False, plot=False)
+    assert (tmp_path / CASES_FILE).exists() and (tmp_path / TABLE_FILE).exists()
+    assert not (tmp_path / PLOT_FILE).exists()

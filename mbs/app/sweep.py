@@ -576,7 +576,8 @@ def run_sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: s
               t_end: float | None = None, workers: int | None = None, scheduler=None,
               out: str | os.PathLike | None = None, progress: bool = True,
               figure: str | None = None, accuracy: str = "sweep",
-              on_record: Callable[[dict], None] | None = None) -> SweepReport:
+              on_record: Callable[[dict], None] | None = None,
+              plot: bool = True) -> SweepReport:
     """Run ``scenario`` of ``model`` for every case of ``grid`` (see :func:`cases`), streaming:
     each record goes to ``out/cases.jsonl`` and to ``on_record(record)`` as it arrives, and is
     not kept; returns a :class:`SweepReport`. The arguments are those of :func:`sweep`."""
@@ -597,7 +598,7 @@ def run_sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: s
     with DirectoryLock(out, LOCK_FILE):
         _run(module, grid, scenario, t_end, workers, scheduler, progress, accuracy, on_record,
              report)
-        _write_outputs(module, grid, scenario, figure, progress, report)
+        _write_outputs(module, grid, scenario, figure, progress, report, plot)
     return report
 
 
@@ -681,10 +682,11 @@ def _run_dask(pending: Iterator[dict], scheduler, accuracy: str, n_pending: int,
 
 
 def _write_outputs(module: ModuleType, grid: Mapping[str, Sequence], scenario: str,
-                   figure: str | None, progress: bool, report: SweepReport) -> None:
-    """The table and the map, from the cases file in case order (two passes); the counts and
-    failures of ``report``. An unknown ``figure`` raises ``ValueError`` once the table is
-    written."""
+                   figure: str | None, progress: bool, report: SweepReport,
+                   plot: bool = True) -> None:
+    """The table and (with ``plot``) the map, from the cases file in case order (two passes);
+    the counts and failures of ``report``. An unknown ``figure`` raises ``ValueError`` once
+    the table is written."""
     outdir, keys = report.out, list(grid)
     found = FigureNames(keys)
     report.n_ok, report.failures = 0, []
@@ -694,7 +696,7 @@ def _write_outputs(module: ModuleType, grid: Mapping[str, Sequence], scenario: s
             report.n_ok += 1
         elif len(report.failures) < MAX_LISTED:
             report.failures.append(rec)
-    mapped = have_matplotlib() and map_axes(grid) is not None
+    mapped = plot and have_matplotlib() and map_axes(grid) is not None
     preferred, mark = summary_keys(module)
     problem = None
     if mapped:
@@ -732,7 +734,7 @@ def _write_outputs(module: ModuleType, grid: Mapping[str, Sequence], scenario: s
 def sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str | None = None,
           t_end: float | None = None, workers: int | None = None, scheduler=None,
           out: str | os.PathLike | None = None, progress: bool = True,
-          figure: str | None = None, accuracy: str = "sweep") -> list[dict]:
+          figure: str | None = None, accuracy: str = "sweep", plot: bool = True) -> list[dict]:
     """Run ``scenario`` of ``model`` for every case of ``grid`` (see :func:`cases`) and return
     the records of all cases (see :func:`run_case`) in case order (read back from the cases
     file when there is ``out``; a sweep of very many cases that needs no list of them runs
@@ -746,8 +748,9 @@ def sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     sweep settings, "scenario" with its own (see the module docstring). With ``out``, each
     finished case is appended to ``out/cases.jsonl`` as it arrives; cases whose id is already
     there are not run again; at the end ``out/sweep.csv`` is written and, when matplotlib is
-    installed, ``out/sweep.png`` (see :func:`plot_sweep`; ``figure`` names the figure to map,
-    by default the first of the model's ``SUMMARY_KEYS``, whose second it marks). Cases whose
+    installed and ``plot`` is true, ``out/sweep.png`` (see :func:`plot_sweep`; ``figure``
+    names the figure to map, by default the first of the model's ``SUMMARY_KEYS``, whose
+    second it marks). Cases whose
     worker died are reported as errors but not stored, so a re-run retries them. ``progress``
     prints a progress bar ("12/64 cases done") on stderr.
 
@@ -760,7 +763,7 @@ def sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str |
     held: dict[str, dict] = {}
     keep = None if out is not None else (lambda rec: held.__setitem__(rec["id"], rec))
     report = run_sweep(model, grid, scenario, t_end, workers, scheduler, out, progress, figure,
-                       accuracy, on_record=keep)
+                       accuracy, on_record=keep, plot=plot)
     if out is not None:
         return list(report.records())
     return [held[cid] for cid in report._index]
@@ -806,6 +809,8 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
                         "sweep settings (default), or its own, as mbs run has them")
     p.add_argument("--no-progress", action="store_true",
                    help="no progress lines on stderr (default: printed)")
+    p.add_argument("--no-plot", action="store_true",
+                   help="no map plot DIR/sweep.png (the table only)")
     return p
 
 
@@ -852,7 +857,7 @@ def cmd_sweep(args) -> int:
         report = run_sweep(module, grid, scenario=scenario, t_end=args.t_end,
                            workers=args.workers, scheduler=client, out=out,
                            progress=not args.no_progress, figure=figure,
-                           accuracy=args.accuracy)
+                           accuracy=args.accuracy, plot=not args.no_plot)
     except DirectoryLockedError as exc:
         raise UsageError(f"another sweep is running in this directory: {exc}") from None
     except ValueError as exc:

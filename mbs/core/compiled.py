@@ -304,8 +304,10 @@ def _topological_order(bodies: dict) -> list[str]:
     return order
 
 
-def compile_model(model, *, max_bodies: int | None = None) -> CompiledModel:
-    """Resolve and check ``model`` (an :class:`mbs.Model`) and return its compiled form.
+def compile_model(model, *, max_bodies: int | None = None,
+                  previous: CompiledModel | None = None) -> CompiledModel:
+    """Resolve and check ``model`` (an :class:`mbs.Model`) and return its compiled form;
+    ``previous``: see :func:`recompile`.
 
     More than ``max_bodies`` bodies (default :data:`MAX_BODIES`) raise ModelError before any
     array is made.
@@ -551,6 +553,10 @@ def compile_model(model, *, max_bodies: int | None = None) -> CompiledModel:
         flexible={name: bodies[name].flex for name in order if bodies[name].flex is not None},
         visuals=model.visuals,
     )
+    if previous is not None and array_layout(cm.arrays) == array_layout(previous.arrays):
+        cm._kernels = previous._kernels  # before the check, which evaluates through them
+        if cm.user_force is previous.user_force and cm.user_motion is previous.user_motion:
+            cm._user_pointers = previous._user_pointers
     _check_mass_matrix(cm)
     return cm
 
@@ -578,13 +584,9 @@ def recompile(previous: CompiledModel, model, *, max_bodies: int | None = None) 
     of ~90 arrays is then not repeated), and its user-function addresses when the user force and
     motion are the same functions. A model of another layout is compiled as if ``previous``
     were not given. Used by parameter sweeps, which compile one model many times with other
-    masses, stiffnesses or drive levels."""
-    cm = compile_model(model, max_bodies=max_bodies)
-    if array_layout(cm.arrays) == array_layout(previous.arrays):
-        cm._kernels = previous._kernels
-        if cm.user_force is previous.user_force and cm.user_motion is previous.user_motion:
-            cm._user_pointers = previous._user_pointers
-    return cm
+    masses, stiffnesses or drive levels (the compile-time check of the mass matrix already
+    runs through the reused entry points)."""
+    return compile_model(model, max_bodies=max_bodies, previous=previous)
 
 
 def _carried_loads(order: list[str], bodies: dict, parent: np.ndarray,

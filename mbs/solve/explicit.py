@@ -21,9 +21,11 @@ the stages call it in place of the generic
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 from numba import njit, types
-from scipy.integrate._ivp import dop853_coefficients
 
 from ..base.codes import MAX_STEPS, NON_FINITE, OK, SINGULAR_MASS, STEP_TOO_SMALL
 from ..base.jit import hot
@@ -114,6 +116,23 @@ DP_D = np.array([-12715105075.0 / 11282082432.0, 0.0, 87487479700.0 / 3270041079
 # as scipy publishes them): 12 stages, row 12 of A is the 8th-order solution (FSAL stage),
 # rows 13–15 the three extra stages of the 7th-degree dense output, E5/E3 the 5th- and
 # 3rd-order error weights, D the dense-output weights of those stages.
+def _dop853_coefficients():
+    """scipy's table of the DOP853 coefficients, its module read on its own: importing it as
+    ``scipy.integrate._ivp.dop853_coefficients`` imports all of ``scipy.integrate`` first,
+    ~0.3 s of every process's start (a sweep's workers too), for a table of numbers."""
+    scipy_dir = Path(importlib.util.find_spec("scipy").origin).parent
+    path = scipy_dir / "integrate" / "_ivp" / "dop853_coefficients.py"
+    spec = importlib.util.spec_from_file_location("mbs_dop853_coefficients", path)
+    if spec is None or not path.is_file():  # another layout of scipy: the ordinary import
+        from scipy.integrate._ivp import dop853_coefficients
+
+        return dop853_coefficients
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+dop853_coefficients = _dop853_coefficients()
 D8_C = np.ascontiguousarray(dop853_coefficients.C[:16], dtype=float)
 D8_A = np.ascontiguousarray(dop853_coefficients.A, dtype=float)
 D8_E5 = np.ascontiguousarray(dop853_coefficients.E5, dtype=float)

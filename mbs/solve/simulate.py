@@ -7,7 +7,6 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..base.checks import finite_scalar, positive_int, state_vector
 from ..base.codes import (
@@ -518,6 +517,8 @@ def _solve_ivp(cm, ws, uf, um, y0, t_grid, method, rtol, atol, max_step, out_y):
     """Bridge to ``scipy.integrate.solve_ivp`` on the same compiled right-hand side; the
     states of the samples into ``out_y`` (their accelerations come afterwards, as for the
     numba methods)."""
+    from scipy.integrate import solve_ivp  # here: importing it costs a process ~0.3 s
+
     a = cm.arrays
     rhs = entry_point(cm, RHS)
     dy = np.empty_like(y0)
