@@ -162,11 +162,11 @@ def targets(rotor_rows, peers, turbine_out, chain, startup, viewer=None) -> list
         r = rows[16]
         lines.append(
             f"- 16-link chain within {TARGETS['chain16']:g}× of Pinocchio: "
-            f"{r['mbs / Pinocchio']:.2f}× ({r['mbs [µs/call]']:.1f} µs against "
-            f"{r['Pinocchio aba [µs/call]']:.1f} µs per call) — "
-            f"{_verdict(r['mbs / Pinocchio'] <= TARGETS['chain16'])}. mbs forms the full "
-            "mass matrix by virtual work (Σ J_bᵀ M_b J_b over the bodies' support, O(N²)–O(N³)) "
-            "and factors it, where ABA is O(N): the ratio grows with N (see N = 64).")
+            f"{r['ABA / Pinocchio']:.2f}× with the articulated-body algorithm "
+            f"({r['mbs ABA [µs/call]']:.1f} µs against {r['Pinocchio aba [µs/call]']:.1f} µs "
+            f"per call; the dense path {r['dense / Pinocchio']:.2f}×) — "
+            f"{_verdict(r['ABA / Pinocchio'] <= TARGETS['chain16'])}. Both ABAs are O(N); "
+            "the dense path forms the full mass matrix by virtual work and factors it.")
     if "skipped" in turbine_out:
         lines.append(f"- wind turbine ≥ {TARGETS['turbine']:g}× real time: not measured — "
                      f"{turbine_out['skipped']}.")
@@ -271,7 +271,9 @@ def report(quick: bool = False) -> str:
     out += ["", "## Forward dynamics of an N-link chain", "",
             "q̈ = FD(q, q̇, τ = 0) of a chain of N rigid links (revolute joints, axes "
             "alternating Z/Y, random masses and full inertia tensors, gravity). mbs: "
-            "`mbs.core.kernels.accelerations` called in a numba loop; Pinocchio: `pin.aba` called "
+            "`mbs.core.kernels.accelerations` called in a numba loop, the chain compiled with "
+            "`solver=\"dense\"` (M factored) and with `solver=\"aba\"` (the articulated-body "
+            "algorithm); Pinocchio: `pin.aba` called "
             "in a Python loop (its figure includes Python's call overhead). Growth: log–log "
             "slope from the previous N. The last column is the largest |q̈_mbs − q̈_Pinocchio| "
             "over max |q̈| at a random state (required < 1e-9)."]

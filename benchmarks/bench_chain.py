@@ -1,25 +1,27 @@
-"""Forward dynamics q̈ = FD(q, q̇, τ) of a serial chain of N rigid links: mbs against Pinocchio.
+"""Forward dynamics q̈ = FD(q, q̇, τ) of a serial chain of N rigid links: mbs's two solvers
+against Pinocchio.
 
 The chain: N links of length 0.3 m hanging from the world by revolute joints whose axes
 alternate between Z and Y, each link with its own mass (0.5…2 kg), a mass centre near its
 middle and a full (rotated) inertia tensor, under gravity −9.81 m/s² along Z; the same links
 in mbs (``Model.add_body`` with ``Revolute``) and in Pinocchio (``Model.addJoint`` /
-``appendBodyToJoint``). At a random state both must give the same q̈ to 1e-9 relative: an
-independent check of the engine's kinematics, virtual-work assembly and solve.
+``appendBodyToJoint``). At a random state all must give the same q̈ to 1e-9 relative: an
+independent check of the engine's kinematics, virtual-work assembly and solves.
 
-Timing, after JIT warm-up, cycling through 16 random states, the two engines in turn, best
-of ``repeat`` rounds:
+Timing, after JIT warm-up, cycling through 16 random states, the three in turn in one process,
+best of ``repeat`` rounds:
 
-- mbs: many calls of ``mbs.core.kernels.accelerations`` (assemble M, B, S by virtual work, then a
-  Cholesky solve) inside one numba loop, with the default user functions passed as function
-  pointers as the integrators pass them, so that Python's dispatch (~100 µs per call from
-  Python) does not count;
+- mbs dense and mbs ABA: many calls of ``mbs.core.kernels.accelerations`` inside one numba loop,
+  the chain compiled with ``solver="dense"`` (assemble M, B, S by virtual work, then a Cholesky
+  solve) and with ``solver="aba"`` (the articulated-body algorithm, O(N),
+  ``mbs.core.kernels_aba``), with the default user functions passed as function pointers as the
+  integrators pass them, so that Python's dispatch (~100 µs per call from Python) does not count;
 - Pinocchio: many calls of ``pin.aba`` (articulated-body algorithm, O(N)) in a Python loop;
   its per-call time includes Python's call overhead (about a microsecond).
 
 The growth of the cost with N is the log–log slope between consecutive N.
 
-    python -m benchmarks.bench_chain [--quick] [--n 4,16,64]
+    python -m benchmarks.bench_chain [--quick] [--n 2,4,8,16,32,64,128]
 """
 
 from __future__ import annotations
@@ -38,10 +40,13 @@ from .common import machine, peer, peer_versions, skipped, table, time_rows
 
 LINK = 0.3  # m
 GRAVITY = (0.0, 0.0, -9.81)  # m/s²
-N_LINKS = (4, 16, 64)
+N_LINKS = (2, 4, 8, 16, 32, 64, 128)
 AGREEMENT = 1e-9  # relative
-COLUMNS = ["N", "mbs [µs/call]", "Pinocchio aba [µs/call]", "mbs / Pinocchio",
-           "mbs growth", "Pinocchio growth", "q̈ rel. difference"]
+#: the timed columns: mbs's solvers (``compile(solver=...)``) and Pinocchio
+SOLVERS = {"mbs dense [µs/call]": "dense", "mbs ABA [µs/call]": "aba"}
+PINOCCHIO = "Pinocchio aba [µs/call]"
+COLUMNS = ["N", *SOLVERS, PINOCCHIO, "dense / Pinocchio", "ABA / Pinocchio", "ABA / dense",
+           "dense growth", "ABA growth", "Pinocchio growth", "q̈ rel. difference"]
 
 
 def links(n: int, seed: int = 0) -> list[dict]:
@@ -60,7 +65,7 @@ def links(n: int, seed: int = 0) -> list[dict]:
     return out
 
 
-def mbs_chain(data: list[dict]) -> mbs.CompiledModel:
+def mbs_chain(data: list[dict], solver: str = "auto") -> mbs.CompiledModel:
     m = mbs.Model(f"chain{len(data)}", gravity=GRAVITY)
     parent = "world"
     for k, link in enumerate(data):
@@ -69,7 +74,7 @@ def mbs_chain(data: list[dict]) -> mbs.CompiledModel:
                    parent=parent, joint=mbs.Revolute(axis=link["axis"]),
                    at=(0.0, 0.0, 0.0) if k == 0 else (LINK, 0.0, 0.0))
         parent = name
-    return m.compile()
+    return m.compile(solver=solver)
 
 
 def pinocchio_chain(data: list[dict]):
@@ -126,20 +131,22 @@ def mbs_accelerations(cm, y: np.ndarray) -> np.ndarray:
 
 
 def compare(n: int, seed: int = 0) -> float:
-    """Largest |q̈_mbs − q̈_Pinocchio| over max |q̈| at a random state of the N-link chain."""
+    """Largest |q̈_mbs − q̈_Pinocchio| over max |q̈|, of both solvers of mbs, at a random state
+    of the N-link chain."""
     import pinocchio as pin
 
     data = links(n, seed)
     y = states(n, 1, seed + 1)[0]
-    a_mbs = mbs_accelerations(mbs_chain(data), y)
     model = pinocchio_chain(data)
     a_pin = pin.aba(model, model.createData(), y[:n].copy(), y[n:].copy(), np.zeros(n))
-    return float(np.max(np.abs(a_mbs - a_pin)) / np.max(np.abs(a_pin)))
+    return max(float(np.max(np.abs(mbs_accelerations(mbs_chain(data, solver), y) - a_pin))
+                     / np.max(np.abs(a_pin))) for solver in SOLVERS.values())
 
 
-def mbs_runner(n: int, calls: int):
-    """A function that evaluates q̈ of the N-link chain ``calls`` times in a numba loop."""
-    cm = mbs_chain(links(n))
+def mbs_runner(n: int, calls: int, solver: str = "dense"):
+    """A function that evaluates q̈ of the N-link chain ``calls`` times in a numba loop, the
+    chain compiled with ``solver``."""
+    cm = mbs_chain(links(n), solver)
     ws = cm.new_workspace()
     ys = states(n)
     loop = fd_loop(cm, ws)
@@ -174,6 +181,7 @@ def pinocchio_runner(n: int, calls: int):
 def _calls(make, n: int, budget: float, repeat: int) -> int:
     """Calls per timing so that ``repeat`` timings take about ``budget`` seconds."""
     probe = make(n, 16)
+    probe()  # a first call: the warm-up
     t0 = time.perf_counter()
     probe()
     per_call = max((time.perf_counter() - t0) / 16, 1e-8)
@@ -183,16 +191,17 @@ def _calls(make, n: int, budget: float, repeat: int) -> int:
 def run(n_links=N_LINKS, quick: bool = False, repeat: int | None = None,
         budget: float | None = None) -> dict:
     """Rows per N: µs per call of each, their ratio, growth exponents and the q̈ difference.
-    ``budget`` [s] is roughly the time spent timing each N and engine; the two engines are
-    timed in turn, ``repeat`` rounds, best of."""
+    ``budget`` [s] is roughly the time spent timing each N and engine; the engines (mbs dense,
+    mbs ABA, Pinocchio) are timed in turn, ``repeat`` rounds, best of."""
     repeat = repeat or (1 if quick else 5)
     budget = budget or (0.05 if quick else 0.5)
     have_pin = peer("pinocchio") is not None
     rows = []
     for n in n_links:
-        engines = {"mbs [µs/call]": mbs_runner}
+        engines = {column: (lambda n, calls, s=solver: mbs_runner(n, calls, s))
+                   for column, solver in SOLVERS.items()}
         if have_pin:
-            engines["Pinocchio aba [µs/call]"] = pinocchio_runner
+            engines[PINOCCHIO] = pinocchio_runner
         timed = []
         for column, make in engines.items():
             calls = _calls(make, n, budget, repeat)
@@ -201,16 +210,20 @@ def run(n_links=N_LINKS, quick: bool = False, repeat: int | None = None,
         row = {"N": n}
         for t in timed:
             row[t["column"]] = t["wall [s]"] / t["calls"] * 1e6
+        dense, aba = (row[c] for c in SOLVERS)
+        row["ABA / dense"] = aba / dense
         if have_pin:
-            row["mbs / Pinocchio"] = row["mbs [µs/call]"] / row["Pinocchio aba [µs/call]"]
+            row["dense / Pinocchio"] = dense / row[PINOCCHIO]
+            row["ABA / Pinocchio"] = aba / row[PINOCCHIO]
             row["q̈ rel. difference"] = compare(n)
         rows.append(row)
+    growth = {"dense growth": "mbs dense [µs/call]", "ABA growth": "mbs ABA [µs/call]"}
+    if have_pin:
+        growth["Pinocchio growth"] = PINOCCHIO
     for prev, row in zip(rows[:-1], rows[1:]):
         span = np.log(row["N"] / prev["N"])
-        row["mbs growth"] = f"N^{np.log(row['mbs [µs/call]'] / prev['mbs [µs/call]']) / span:.2f}"
-        if have_pin:
-            ratio = row["Pinocchio aba [µs/call]"] / prev["Pinocchio aba [µs/call]"]
-            row["Pinocchio growth"] = f"N^{np.log(ratio) / span:.2f}"
+        for name, column in growth.items():
+            row[name] = f"N^{np.log(row[column] / prev[column]) / span:.2f}"
     out = {"rows": rows}
     if not have_pin:
         out["skipped"] = skipped("pinocchio")

@@ -4,8 +4,9 @@ a dask LocalCluster, side by side in one process, and the same sweep through ``m
     python -m benchmarks.bench_sweep [--t-end 30] [--grid tau=1.7:17:8 --grid e=0.002:0.02:8]
                                      [--workers 2] [--no-dask] [--no-cli] [--repeat 3] [--check]
 
-Each sweep runs from scratch (a fresh output directory, so nothing is resumed) after a warm-up
-sweep of each runner (the pool's workers and the cluster's are started, their numba caches
+Each sweep runs from scratch (a fresh output directory, so nothing is resumed; the cases file,
+the table and, but in the "no map plot" rows, the map ``sweep.png``) after a warm-up sweep of
+each runner (the pool's workers and the cluster's are started, their numba caches
 loaded and their compiled models kept); the best of ``--repeat`` rounds is printed with the
 wall time per case and the mean cost of one case inside its worker. ``mbs sweep --workers N``
 is timed as a whole command from a fresh interpreter (process start, imports and the workers'
@@ -42,12 +43,14 @@ def _time_sweep(grid, t_end, repeat, **kw) -> tuple[float, list[dict]]:
     return best, records
 
 
-def _time_cli(items, t_end, workers, repeat) -> float:
+def _time_cli(items, t_end, workers, repeat, plot=True) -> float:
     best = float("inf")
     for _ in range(repeat):
         with tempfile.TemporaryDirectory() as tmp:
             argv = [sys.executable, "-m", "mbs", "sweep", "rotor_column", "--t-end", str(t_end),
                     "--workers", str(workers), "--out", tmp, "--no-progress"]
+            if not plot:
+                argv.append("--no-plot")
             for item in items:
                 argv += ["--grid", item]
             t0 = time.perf_counter()
@@ -132,7 +135,9 @@ def main(argv: list[str] | None = None) -> int:
     load0 = os.getloadavg()[0]
     rows = []
     for label, kw in (("serial (workers=0)", {"workers": 0}),
-                      (f"pool, {n} workers", {"workers": n})):
+                      ("serial, no map plot", {"workers": 0, "plot": False}),
+                      (f"pool, {n} workers", {"workers": n}),
+                      (f"pool, {n} workers, no map plot", {"workers": n, "plot": False})):
         _time_sweep(grid, args.t_end, 1, **kw)  # warm-up
         rows.append((label, *_time_sweep(grid, args.t_end, args.repeat, **kw)))
     if not args.no_dask:
@@ -148,9 +153,10 @@ def main(argv: list[str] | None = None) -> int:
         case_cost = float(np.mean([r["wall_time"] for r in records]))
         print(f"{label:<30} {wall:9.3f} {1e3 * wall / n_cases:14.2f} {1e3 * case_cost:15.2f}")
     if not args.no_cli:
-        wall = _time_cli(items, args.t_end, n, args.repeat)
-        print(f"{f'mbs sweep --workers {n}':<30} {wall:9.3f} {1e3 * wall / n_cases:14.2f} "
-              f"{'(whole command)':>15}")
+        for plot, label in ((True, f"mbs sweep --workers {n}"), (False, "  the same, --no-plot")):
+            wall = _time_cli(items, args.t_end, n, args.repeat, plot=plot)
+            print(f"{label:<30} {wall:9.3f} {1e3 * wall / n_cases:14.2f} "
+                  f"{'(whole command)':>15}")
     print(f"load average (1 min) {load0:.2f} at the start, {os.getloadavg()[0]:.2f} at the end, "
           f"on {os.cpu_count()} CPUs")
     last = rows[-1][2]

@@ -31,8 +31,9 @@ def random_inertia(rng, scale=1.0) -> np.ndarray:
 
 
 def random_tree(rng, n_bodies: int, joints=("fixed", "revolute", "prismatic", "free"),
-                forces: bool = True) -> mbs.Model:
-    """A random tree of rigid bodies with random joints, offsets, inertias and force elements."""
+                forces: bool = True, armature: bool = False) -> mbs.Model:
+    """A random tree of rigid bodies with random joints, offsets, inertias and force elements;
+    with ``armature``, every revolute and prismatic joint gets a random rotor inertia."""
     m = mbs.Model("random", gravity=tuple(rng.normal(size=3) * 5.0))
     names = []
     has_dof = False
@@ -53,6 +54,8 @@ def random_tree(rng, n_bodies: int, joints=("fixed", "revolute", "prismatic", "f
                              quaternion=tuple(qu / np.linalg.norm(qu)),
                              velocity=tuple(rng.normal(size=3)),
                              angular_velocity=tuple(rng.normal(size=3)))
+        if armature and kind in ("revolute", "prismatic"):
+            joint.armature = rng.uniform(0.0, 0.5)
         has_dof = has_dof or kind != "fixed"
         parent = "world" if not names or rng.random() < 0.2 else names[rng.integers(len(names))]
         name = f"b{i}"

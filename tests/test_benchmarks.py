@@ -88,7 +88,8 @@ def test_peers_skip_cleanly_when_absent(monkeypatch):
     monkeypatch.setattr(bench_chain, "peer", lambda name: None)
     out = bench_chain.run((2,), quick=True, repeat=1, budget=1e-3)
     assert out["skipped"].startswith("Pinocchio")
-    assert out["rows"][0]["mbs [µs/call]"] > 0
+    assert out["rows"][0]["mbs dense [µs/call]"] > 0
+    assert out["rows"][0]["mbs ABA [µs/call]"] > 0
 
 
 @pytest.mark.skipif(not HAVE_PIN, reason="pinocchio is not installed")
@@ -101,7 +102,7 @@ def test_chain_accelerations_agree_with_pinocchio(n):
 def test_chain_benchmark_runs():
     out = bench_chain.run((2, 4), quick=True, repeat=1, budget=1e-3)
     assert [r["N"] for r in out["rows"]] == [2, 4]
-    assert out["rows"][1]["mbs growth"].startswith("N^")
+    assert out["rows"][1]["ABA growth"].startswith("N^")
     assert out["rows"][0]["q̈ rel. difference"] < bench_chain.AGREEMENT
 
 
@@ -127,8 +128,9 @@ def test_targets_state_reached_or_not(rotor):
     rows = [dict(r) for r in rotor["rows"]]
     for r in rows:
         r["µs per eval"] = r["wall [s]"] / r["rhs evals"] * 1e6
-    chain = {"rows": [{"N": 16, "mbs [µs/call]": 3.0, "Pinocchio aba [µs/call]": 2.0,
-                       "mbs / Pinocchio": 1.5}]}
+    chain = {"rows": [{"N": 16, "mbs dense [µs/call]": 4.0, "mbs ABA [µs/call]": 3.0,
+                       "Pinocchio aba [µs/call]": 2.0, "dense / Pinocchio": 2.0,
+                       "ABA / Pinocchio": 1.5}]}
     startup = {"job_total": 1.0, "import": 0.5, "jit_warm": 0.3}
     lines = targets(rows, {"skipped": skipped("exudyn")}, {"skipped": "no turbine"}, chain,
                     startup)

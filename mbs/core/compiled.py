@@ -42,6 +42,9 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
   (ne × ne, row-major); ``ld_com`` (nb, 3) each body's mass centre for its load (a flexible
   body's undeformed one) [m]
 - ``armature`` (nv,) rotor inertia on each velocity coordinate (joints' ``armature``) [kg·m², kg]
+- ``presc_slot`` (nv,): the position of each velocity coordinate in ``presc_v``, −1 when free
+- ``tree_solver``: how the accelerations are solved for (:data:`SOLVERS`); 1 = the
+  articulated-body algorithm (``mbs.core.kernels_aba``), None = the dense path
 """
 
 from __future__ import annotations
@@ -63,6 +66,15 @@ from .prescribed import compile_prescribed
 #: the mass matrix of a run is dense, nv × nv with up to 6 coordinates per body (0.8 GB for
 #: 10 000 one-coordinate bodies), and its factorisation at each step grows with nv³.
 MAX_BODIES = 10_000
+
+#: The values of ``compile_model(..., solver=)``: ``"dense"`` assembles M, B, S and factors
+#: M_FF (Eq. 13); ``"aba"`` runs the articulated-body algorithm, O(N), rigid trees only;
+#: ``"auto"`` takes the ABA for a rigid model of at least :data:`ABA_MIN_NV` velocity
+#: coordinates, the dense path otherwise.
+SOLVERS = ("auto", "dense", "aba")
+#: The fewest velocity coordinates for which ``solver="auto"`` takes the articulated-body
+#: algorithm: below it the dense path is as fast (``python -m benchmarks.bench_chain``).
+ABA_MIN_NV = 12
 
 
 class ModelArrays(NamedTuple):
@@ -135,10 +147,15 @@ class ModelArrays(NamedTuple):
     ld_g: np.ndarray
     ld_com: np.ndarray
     armature: np.ndarray
+    presc_slot: np.ndarray
     #: 1 when the model has flexible bodies, None when it has none: a type, so that the
     #: kernels of a rigid model are compiled without the flexible-body kernels
     #: (:func:`mbs.core.kernels_assembly.assemble`)
     flexible: int | None
+    #: 1 for the articulated-body algorithm, None for the dense path: a type, so that a model
+    #: on the dense path compiles no ABA kernel and one on the ABA path no dense solve
+    #: (:func:`mbs.core.kernels.forward_dynamics`)
+    tree_solver: int | None
 
 
 class Workspace(NamedTuple):
@@ -180,6 +197,21 @@ class Workspace(NamedTuple):
     Cp: np.ndarray  # (nb+1,3,3) C = (A_pm·R)ᵀ of each body's joint (ω_b = C·ω_p + …)
     Ic: np.ndarray  # (nb+1, 6+ne_max, 6+ne_max) composite inertias (kernels_composite)
     Fc: np.ndarray  # (6+ne_max,) an inertia times a Jacobian column (assembly, composite)
+    # the articulated-body algorithm (kernels_aba): spatial vectors [ω; v] in body axes at the
+    # body's origin; the last row (index −1) of the (nb+1) arrays is the world, at rest
+    ab_rho: np.ndarray  # (nb+1,3) ρ: the body's origin from its parent's (parent axes) [m]
+    ab_v: np.ndarray  # (nb+1,6) spatial velocities v_b
+    ab_c: np.ndarray  # (nb+1,6) velocity-product accelerations c_b = c_J + v_b × v_J
+    ab_a: np.ndarray  # (nb+1,6) spatial accelerations a_b
+    ab_I: np.ndarray  # (nb+1,6,6) articulated inertias Iᴬ_b (reduced in place to Iᵃ)
+    ab_p: np.ndarray  # (nb+1,6) articulated bias forces pᴬ_b
+    ab_U: np.ndarray  # (nb+1,6) U = Iᴬ·S of a free scalar joint
+    ab_D: np.ndarray  # (nb+1,) 1/D, D = Sᵀ·Iᴬ·S + armature, of a free scalar joint
+    ab_u: np.ndarray  # (nb+1,) u = τ − Sᵀ·pᴬ of a free scalar joint
+    ab_L: np.ndarray  # (nb+1,6,6) Cholesky factor of Iᴬ of a free (6-coordinate) joint
+    ab_s6: np.ndarray  # (3,6) one body's vectors (rows named in kernels_aba)
+    ab_t66: np.ndarray  # (6,6) inertia-transform scratch
+    ab_r66: np.ndarray  # (6,6) inertia-transform scratch
 
 
 def new_workspace(m: ModelArrays) -> Workspace:
@@ -198,6 +230,11 @@ def new_workspace(m: ModelArrays) -> Workspace:
         Kg=np.zeros((m.ne_max, m.ne_max)), fa=np.zeros((3, 3)), fw=np.zeros(WORK_SIZE),
         Xp=np.zeros((nb + 1, 3, 3)), Cp=np.zeros((nb + 1, 3, 3)),
         Ic=np.zeros((nb + 1, 6 + m.ne_max, 6 + m.ne_max)), Fc=np.zeros(6 + m.ne_max),
+        ab_rho=np.zeros((nb + 1, 3)), ab_v=np.zeros((nb + 1, 6)), ab_c=np.zeros((nb + 1, 6)),
+        ab_a=np.zeros((nb + 1, 6)), ab_I=np.zeros((nb + 1, 6, 6)), ab_p=np.zeros((nb + 1, 6)),
+        ab_U=np.zeros((nb + 1, 6)), ab_D=np.zeros(nb + 1), ab_u=np.zeros(nb + 1),
+        ab_L=np.zeros((nb + 1, 6, 6)), ab_s6=np.zeros((3, 6)), ab_t66=np.zeros((6, 6)),
+        ab_r66=np.zeros((6, 6)),
     )
 
 
@@ -304,18 +341,24 @@ def _topological_order(bodies: dict) -> list[str]:
     return order
 
 
-def compile_model(model, *, max_bodies: int | None = None,
+def compile_model(model, *, max_bodies: int | None = None, solver: str = "auto",
                   previous: CompiledModel | None = None) -> CompiledModel:
     """Resolve and check ``model`` (an :class:`mbs.Model`) and return its compiled form;
     ``previous``: see :func:`recompile`.
 
     More than ``max_bodies`` bodies (default :data:`MAX_BODIES`) raise ModelError before any
-    array is made.
+    array is made. ``solver`` (one of :data:`SOLVERS`) chooses how the accelerations are
+    solved for: ``"aba"`` (the articulated-body algorithm, O(N); rigid models only),
+    ``"dense"`` (M_FF factored, Eq. 13) or ``"auto"`` (the ABA for a rigid model with at
+    least :data:`ABA_MIN_NV` velocity coordinates).
 
     A moving base recorded on ``model`` (``mbs.excitation.ground.add_ground_motion``) is
     inserted here, between the world and what hangs from it (:func:`mbs.core.base_motion.mounted`);
     the builder's records are not changed.
     """
+    if solver not in SOLVERS:
+        raise ModelError(f"model '{model.name}': solver must be one of {list(SOLVERS)}, "
+                         f"got {solver!r}")
     bodies, points = mounted(model)
     if not bodies:
         raise ModelError(f"model '{model.name}' has no bodies")
@@ -516,6 +559,15 @@ def compile_model(model, *, max_bodies: int | None = None,
     def cat(xs, shape):
         return np.ascontiguousarray(np.concatenate(xs)) if xs else np.zeros(shape)
 
+    presc_slot = np.full(nv, -1, dtype=np.int64)
+    presc_slot[presc["presc_v"]] = np.arange(presc["presc_v"].size)
+    flexible = bool((body_ne > 0).any())
+    if solver == "aba" and flexible:
+        raise ModelError(f"model '{model.name}': solver='aba' takes rigid bodies only; "
+                         f"flexible bodies {[n for n in order if bodies[n].flex is not None]} "
+                         "need solver='dense' (or 'auto')")
+    aba = solver == "aba" or (solver == "auto" and not flexible and nv >= ABA_MIN_NV)
+
     arrays = ModelArrays(
         nb=nb, nq=nq, nv=nv, parent=parent, jtype=jtype, qadr=qadr, vadr=vadr,
         offset=offset, mrot=mrot, axis=axis, mass=mass, com=com, inertia_o=inertia_o,
@@ -542,8 +594,9 @@ def compile_model(model, *, max_bodies: int | None = None,
         node_phi=cat(phis, (0,)), node_psi=cat(psis, (0,)),
         ne_max=int(body_ne.max()) if nb else 0,
         **_carried_loads(order, bodies, parent, parent_node, com),
-        armature=armature,
-        flexible=1 if (body_ne > 0).any() else None,
+        armature=armature, presc_slot=presc_slot,
+        flexible=1 if flexible else None,
+        tree_solver=1 if aba else None,
     )
     cm = CompiledModel(
         name=model.name, arrays=arrays, body_names=order, q_names=q_names, v_names=v_names,
@@ -577,7 +630,8 @@ def array_layout(arrays: ModelArrays) -> tuple:
     return tuple(out)
 
 
-def recompile(previous: CompiledModel, model, *, max_bodies: int | None = None) -> CompiledModel:
+def recompile(previous: CompiledModel, model, *, max_bodies: int | None = None,
+              solver: str = "auto") -> CompiledModel:
     """Compile ``model`` (:func:`compile_model`: the numbers it holds now, all checks) and let
     the result reuse what ``previous`` found once in this process: its compiled entry points
     when the arrays have the layout of ``previous``'s (:func:`array_layout`; the typed look-up
@@ -586,7 +640,7 @@ def recompile(previous: CompiledModel, model, *, max_bodies: int | None = None) 
     were not given. Used by parameter sweeps, which compile one model many times with other
     masses, stiffnesses or drive levels (the compile-time check of the mass matrix already
     runs through the reused entry points)."""
-    return compile_model(model, max_bodies=max_bodies, previous=previous)
+    return compile_model(model, max_bodies=max_bodies, solver=solver, previous=previous)
 
 
 def _carried_loads(order: list[str], bodies: dict, parent: np.ndarray,
@@ -710,5 +764,5 @@ def _check_mass_matrix(cm: CompiledModel) -> None:
             )
 
 
-__all__ = ["CompiledModel", "ModelArrays", "Workspace", "array_layout", "compile_model",
-           "recompile"]
+__all__ = ["ABA_MIN_NV", "SOLVERS", "CompiledModel", "ModelArrays", "Workspace", "array_layout",
+           "compile_model", "recompile"]

@@ -11,23 +11,28 @@ M = Σ J_bᵀ M_b J_b, B = Σ J_bᵀ (M_b γ_b + h_b), S = Σ J_bᵀ f_b (Eq. 10
 :func:`~mbs.core.kernels_forces.applied_forces` and
 :func:`~mbs.core.kernels_assembly.assemble`. This module chains them (:func:`equation_terms`)
 and solves for the accelerations of the free coordinates and the reactions of the prescribed
-ones (Eq. 13).
+ones (Eq. 13). A rigid model compiled for the articulated-body algorithm
+(``ModelArrays.tree_solver`` = 1) solves for them in O(N) instead, without M
+(:mod:`mbs.core.kernels_aba`); :func:`forward_dynamics` picks the path by type, at compile time.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import types
+from numba.extending import overload
 
 from ..base.codes import NON_FINITE, OK, SINGULAR_MASS
 from ..base.jit import hot
 from ..base.spatial import quat_derivative
+from .kernels_aba import articulated_body_accelerations
 from .kernels_assembly import assemble
 from .kernels_forces import applied_forces
 from .kernels_kinematics import kinematics
 from .motion import prescribed_motion
 
-__all__ = ["accelerations", "applied_forces", "assemble", "equation_terms", "kinematics",
-           "project_state", "state_derivative"]
+__all__ = ["accelerations", "applied_forces", "assemble", "equation_terms", "forward_dynamics",
+           "kinematics", "project_state", "state_derivative"]
 
 
 @hot()
@@ -74,14 +79,59 @@ def _cholesky_solve_free(m, ws):
     return True
 
 
+@hot(inline="always")
+def _dense_accelerations(m, ws, t, user_force):
+    """q̈_F and the reactions from the assembled M, B, S (Eq. 13): M_FF factored by Cholesky.
+    The state in ``ws.q``, ``ws.v`` and the prescribed q̈ in ``ws.qdd``, on their laws."""
+    equation_terms(m, ws, ws.q, ws.v)
+    if m.n_user_force > 0:
+        user_force(t, ws.q, ws.v, ws.S)
+    # rhs_F = S_F − B_F − M_FP·q̈_P   (Eq. 13)
+    for a in range(m.free_v.size):
+        i = m.free_v[a]
+        s = ws.S[i] - ws.B[i]
+        for b in range(m.presc_v.size):
+            j = m.presc_v[b]
+            s -= ws.M[i, j] * ws.qdd[j]
+        ws.rhs[i] = s
+    if not _cholesky_solve_free(m, ws):
+        return SINGULAR_MASS
+    # S_P = M_PF·q̈_F + M_PP·q̈_P + B_P − S_P,applied   (Eq. 13)
+    for a in range(m.presc_v.size):
+        i = m.presc_v[a]
+        s = ws.B[i] - ws.S[i]
+        for j in range(m.nv):
+            s += ws.M[i, j] * ws.qdd[j]
+        ws.reaction[a] = s
+    return OK
+
+
+def forward_dynamics(m, ws, t, user_force):
+    """q̈ and the reactions (Eq. 13) with the state and the prescribed q̈ in the workspace:
+    the articulated-body algorithm when ``m.tree_solver`` is 1, else the dense path. In the
+    kernels the choice is made by the type of ``m.tree_solver`` when numba compiles
+    :func:`accelerations`, so that each model compiles one of the two only."""
+    if m.tree_solver is None:
+        return _dense_accelerations(m, ws, t, user_force)
+    return articulated_body_accelerations(m, ws, t, user_force)
+
+
+@overload(forward_dynamics, inline="always", jit_options={"_nrt": False})
+def _forward_dynamics_kernel(m, ws, t, user_force):
+    if isinstance(m.types[m.fields.index("tree_solver")], types.NoneType):
+        return lambda m, ws, t, user_force: _dense_accelerations(m, ws, t, user_force)
+    return lambda m, ws, t, user_force: articulated_body_accelerations(m, ws, t, user_force)
+
+
 @hot()
 def accelerations(m, ws, t, y, user_force, user_motion):
     """q̈ (free from Eq. 13, prescribed from their laws) and the reactions S_P at state y.
 
     The prescribed entries of y are replaced by their laws before the evaluation. Returns
     ``OK``, ``SINGULAR_MASS`` or ``NON_FINITE`` (a non-finite state or acceleration).
-    Results: ``ws.qdd``, ``ws.reaction``, and ``ws.q``/``ws.v``. The one compiled function of
-    the forward dynamics: numba compiles it once per process and model type, and only two
+    Results: ``ws.qdd``, ``ws.reaction``, and ``ws.q``/``ws.v``; on the dense path also M, B
+    and S (the articulated-body path leaves M and B as they were). The one compiled function
+    of the forward dynamics: numba compiles it once per process and model type, and only two
     kernels link it (:mod:`mbs.core.entry`, docs/architecture.md).
     """
     nq = m.nq
@@ -97,29 +147,12 @@ def accelerations(m, ws, t, y, user_force, user_motion):
         ws.q[m.presc_q[i]] = ws.mot[0]
         ws.v[m.presc_v[i]] = ws.mot[1]
         ws.qdd[m.presc_v[i]] = ws.mot[2]
-    equation_terms(m, ws, ws.q, ws.v)
-    if m.n_user_force > 0:
-        user_force(t, ws.q, ws.v, ws.S)
-    # rhs_F = S_F − B_F − M_FP·q̈_P   (Eq. 13)
-    for a in range(m.free_v.size):
-        i = m.free_v[a]
-        s = ws.S[i] - ws.B[i]
-        for b in range(m.presc_v.size):
-            j = m.presc_v[b]
-            s -= ws.M[i, j] * ws.qdd[j]
-        ws.rhs[i] = s
-    if not _cholesky_solve_free(m, ws):
-        return SINGULAR_MASS
+    status = forward_dynamics(m, ws, t, user_force)
+    if status != OK:
+        return status
     for i in range(m.nv):
         if not np.isfinite(ws.qdd[i]):
             return NON_FINITE
-    # S_P = M_PF·q̈_F + M_PP·q̈_P + B_P − S_P,applied   (Eq. 13)
-    for a in range(m.presc_v.size):
-        i = m.presc_v[a]
-        s = ws.B[i] - ws.S[i]
-        for j in range(m.nv):
-            s += ws.M[i, j] * ws.qdd[j]
-        ws.reaction[a] = s
     return OK
 
 

@@ -260,6 +260,9 @@ class Model:
             {"mesh": mesh, "color": color, "opacity": float(opacity), "origin": origin})
 
     # -- compile ---------------------------------------------------------------------------
-    def compile(self):
-        """Check the model and build its :class:`~mbs.core.compiled.CompiledModel`."""
-        return compile_model(self)
+    def compile(self, solver: str = "auto"):
+        """Check the model and build its :class:`~mbs.core.compiled.CompiledModel`.
+
+        ``solver``: ``"auto"`` (default), ``"dense"`` or ``"aba"``, how its accelerations are
+        solved for (:func:`~mbs.core.compiled.compile_model`)."""
+        return compile_model(self, solver=solver)

@@ -2,7 +2,9 @@
 from the builder's objects (not from the compiled arrays), as the test oracle.
 
 ``reference_terms(model, q, v)`` returns M, B, S (without user forces) for an :class:`mbs.Model`
-at the compiled coordinate order. It is slow and simple on purpose.
+at the compiled coordinate order; ``applied_forces`` the body wrenches and coordinate forces it
+sums, shared with the articulated-body reference (:mod:`mbs.core.reference_aba`). It is slow and
+simple on purpose.
 """
 
 from __future__ import annotations
@@ -32,6 +34,59 @@ def _quat_rot(qu):
     # R = (w² − |u|²) I + 2 u uᵀ + 2 w ũ
     u = np.array([x, y, z])
     return (w * w - u @ u) * np.eye(3) + 2.0 * np.outer(u, u) + 2.0 * w * _skew(u)
+
+
+def applied_forces(model, cm, pose: dict, vel: dict, q: np.ndarray, v: np.ndarray):
+    """Gravity and the force elements at a state: (body name → wrench [F (world); T about the
+    frame origin (body axes)], the coordinate forces S (nv,)). ``pose[name] = (r, A)`` and
+    ``vel[name] = (ṙ (world), ω (body axes))`` of every body; ``cm`` its compiled model (for
+    the coordinate indices)."""
+    names = cm.body_names
+    S = np.zeros(cm.arrays.nv)
+    grav = np.asarray(model.gravity, dtype=float)
+    wrench = {name: np.zeros(6) for name in names}
+
+    def point_state(body, u):
+        if body == "world":
+            return u.copy(), np.zeros(3)
+        r, A = pose[body]
+        vl, va_ = vel[body]
+        return r + A @ u, vl + A @ np.cross(va_, u)
+
+    def add_force(body, u, F):
+        if body == "world":
+            return
+        A = pose[body][1]
+        wrench[body] += np.concatenate([F, np.cross(u, A.T @ F)])
+
+    for name in names:
+        b = model.bodies[name]
+        add_force(name, b.com, b.mass * grav)
+    for el in model.forces.values():
+        if isinstance(el, SpringDamper):
+            pa, pb = model.points[el.point_a], model.points[el.point_b]
+            ra, va_ = point_state(pa.body, pa.position)
+            rb, vb_ = point_state(pb.body, pb.position)
+            if el.frame == "a" and pa.body != "world":
+                Aa = pose[pa.body][1]
+                om = vel[pa.body][1]
+                dl = Aa.T @ (rb - ra)
+                ddl = Aa.T @ (vb_ - va_) - np.cross(om, dl)
+            else:
+                Aa = np.eye(3)
+                dl, ddl = rb - ra, vb_ - va_
+            fl = el.stiffness * (dl - el.rest) + el.damping * ddl
+            add_force(pb.body, pb.position, -Aa @ fl)
+            add_force(pa.body, pa.position, Aa @ fl)
+            if el.frame == "a" and pa.body != "world":
+                wrench[pa.body][3:6] += np.cross(dl, fl)
+        elif isinstance(el, CoordinateSpring):
+            qi, vi = cm.q_index(el.coord), cm.v_index(el.coord)
+            S[vi] += -el.stiffness * (q[qi] - el.rest) - el.damping * v[vi]
+        elif isinstance(el, CoordinateForce):
+            vi = cm.v_index(el.coord)
+            S[vi] += sum(c * v[vi] ** k for k, c in enumerate(el.coeffs))
+    return wrench, S
 
 
 def reference_terms(model, q: np.ndarray, v: np.ndarray):
@@ -103,51 +158,7 @@ def reference_terms(model, q: np.ndarray, v: np.ndarray):
             M[vpos, vpos] += j.armature_value(name)
         vpos += j.nv + model.bodies[name].n_modes
     B = np.zeros(nv)
-    S = np.zeros(nv)
-    grav = np.asarray(model.gravity, dtype=float)
-    wrench = {name: np.zeros(6) for name in names}
-
-    def point_state(body, u):
-        if body == "world":
-            return u.copy(), np.zeros(3)
-        r, A = pose[body]
-        vl, va_ = vel[body]
-        return r + A @ u, vl + A @ np.cross(va_, u)
-
-    def add_force(body, u, F):
-        if body == "world":
-            return
-        A = pose[body][1]
-        wrench[body] += np.concatenate([F, np.cross(u, A.T @ F)])
-
-
-    for name in names:
-        b = model.bodies[name]
-        add_force(name, b.com, b.mass * grav)
-    for el in model.forces.values():
-        if isinstance(el, SpringDamper):
-            pa, pb = model.points[el.point_a], model.points[el.point_b]
-            ra, va_ = point_state(pa.body, pa.position)
-            rb, vb_ = point_state(pb.body, pb.position)
-            if el.frame == "a" and pa.body != "world":
-                Aa = pose[pa.body][1]
-                om = vel[pa.body][1]
-                dl = Aa.T @ (rb - ra)
-                ddl = Aa.T @ (vb_ - va_) - np.cross(om, dl)
-            else:
-                Aa = np.eye(3)
-                dl, ddl = rb - ra, vb_ - va_
-            fl = el.stiffness * (dl - el.rest) + el.damping * ddl
-            add_force(pb.body, pb.position, -Aa @ fl)
-            add_force(pa.body, pa.position, Aa @ fl)
-            if el.frame == "a" and pa.body != "world":
-                wrench[pa.body][3:6] += np.cross(dl, fl)
-        elif isinstance(el, CoordinateSpring):
-            qi, vi = cm.q_index(el.coord), cm.v_index(el.coord)
-            S[vi] += -el.stiffness * (q[qi] - el.rest) - el.damping * v[vi]
-        elif isinstance(el, CoordinateForce):
-            vi = cm.v_index(el.coord)
-            S[vi] += sum(c * v[vi] ** k for k, c in enumerate(el.coeffs))
+    wrench, S = applied_forces(model, cm, pose, vel, q, v)
     for name in names:
         b = model.bodies[name]
         A = pose[name][1]
