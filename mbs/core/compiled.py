@@ -73,8 +73,11 @@ MAX_BODIES = 10_000
 #: coordinates, the dense path otherwise.
 SOLVERS = ("auto", "dense", "aba")
 #: The fewest velocity coordinates for which ``solver="auto"`` takes the articulated-body
-#: algorithm: below it the dense path is as fast (``python -m benchmarks.bench_chain``).
-ABA_MIN_NV = 12
+#: algorithm. On the chain of ``python -m benchmarks.bench_chain`` the ABA costs 0.90, 0.85,
+#: 0.64 and 0.47 times the dense path at 2, 4, 8 and 16 links: from 8 on it saves a third or
+#: more, below it a few tenths of a µs, which do not pay for compiling both paths (a model on
+#: the ABA path also compiles the assembly, for its M, B and S).
+ABA_MIN_NV = 8
 
 
 class ModelArrays(NamedTuple):
@@ -153,8 +156,7 @@ class ModelArrays(NamedTuple):
     #: (:func:`mbs.core.kernels_assembly.assemble`)
     flexible: int | None
     #: 1 for the articulated-body algorithm, None for the dense path: a type, so that a model
-    #: on the dense path compiles no ABA kernel and one on the ABA path no dense solve
-    #: (:func:`mbs.core.kernels.forward_dynamics`)
+    #: on the dense path compiles no ABA kernel (:func:`mbs.core.kernels.tree_accelerations`)
     tree_solver: int | None
 
 

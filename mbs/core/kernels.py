@@ -13,7 +13,8 @@ M = Σ J_bᵀ M_b J_b, B = Σ J_bᵀ (M_b γ_b + h_b), S = Σ J_bᵀ f_b (Eq. 10
 and solves for the accelerations of the free coordinates and the reactions of the prescribed
 ones (Eq. 13). A rigid model compiled for the articulated-body algorithm
 (``ModelArrays.tree_solver`` = 1) solves for them in O(N) instead, without M
-(:mod:`mbs.core.kernels_aba`); :func:`forward_dynamics` picks the path by type, at compile time.
+(:mod:`mbs.core.kernels_aba`); :func:`tree_accelerations` picks the path by type, at compile
+time.
 """
 
 from __future__ import annotations
@@ -31,8 +32,8 @@ from .kernels_forces import applied_forces
 from .kernels_kinematics import kinematics
 from .motion import prescribed_motion
 
-__all__ = ["accelerations", "applied_forces", "assemble", "equation_terms", "forward_dynamics",
-           "kinematics", "project_state", "state_derivative"]
+__all__ = ["accelerations", "applied_forces", "assemble", "equation_terms", "kinematics",
+           "project_state", "state_derivative", "tree_accelerations"]
 
 
 @hot()
@@ -79,47 +80,24 @@ def _cholesky_solve_free(m, ws):
     return True
 
 
-@hot(inline="always")
-def _dense_accelerations(m, ws, t, user_force):
-    """q̈_F and the reactions from the assembled M, B, S (Eq. 13): M_FF factored by Cholesky.
-    The state in ``ws.q``, ``ws.v`` and the prescribed q̈ in ``ws.qdd``, on their laws."""
-    equation_terms(m, ws, ws.q, ws.v)
-    if m.n_user_force > 0:
-        user_force(t, ws.q, ws.v, ws.S)
-    # rhs_F = S_F − B_F − M_FP·q̈_P   (Eq. 13)
-    for a in range(m.free_v.size):
-        i = m.free_v[a]
-        s = ws.S[i] - ws.B[i]
-        for b in range(m.presc_v.size):
-            j = m.presc_v[b]
-            s -= ws.M[i, j] * ws.qdd[j]
-        ws.rhs[i] = s
-    if not _cholesky_solve_free(m, ws):
-        return SINGULAR_MASS
-    # S_P = M_PF·q̈_F + M_PP·q̈_P + B_P − S_P,applied   (Eq. 13)
-    for a in range(m.presc_v.size):
-        i = m.presc_v[a]
-        s = ws.B[i] - ws.S[i]
-        for j in range(m.nv):
-            s += ws.M[i, j] * ws.qdd[j]
-        ws.reaction[a] = s
-    return OK
+#: What :func:`tree_accelerations` returns for a model on the dense path.
+DENSE = -1
 
 
-def forward_dynamics(m, ws, t, user_force):
-    """q̈ and the reactions (Eq. 13) with the state and the prescribed q̈ in the workspace:
-    the articulated-body algorithm when ``m.tree_solver`` is 1, else the dense path. In the
-    kernels the choice is made by the type of ``m.tree_solver`` when numba compiles
-    :func:`accelerations`, so that each model compiles one of the two only."""
+def tree_accelerations(m, ws, t, user_force):
+    """The articulated-body algorithm's status when ``m.tree_solver`` is 1
+    (:func:`~mbs.core.kernels_aba.articulated_body_accelerations`), else :data:`DENSE` and
+    nothing done. In the kernels the choice is made by the type of ``m.tree_solver`` when numba
+    compiles :func:`accelerations`: a model on the dense path compiles no ABA kernel."""
     if m.tree_solver is None:
-        return _dense_accelerations(m, ws, t, user_force)
+        return DENSE
     return articulated_body_accelerations(m, ws, t, user_force)
 
 
-@overload(forward_dynamics, inline="always", jit_options={"_nrt": False})
-def _forward_dynamics_kernel(m, ws, t, user_force):
+@overload(tree_accelerations, inline="always", jit_options={"_nrt": False})
+def _tree_accelerations_kernel(m, ws, t, user_force):
     if isinstance(m.types[m.fields.index("tree_solver")], types.NoneType):
-        return lambda m, ws, t, user_force: _dense_accelerations(m, ws, t, user_force)
+        return lambda m, ws, t, user_force: DENSE
     return lambda m, ws, t, user_force: articulated_body_accelerations(m, ws, t, user_force)
 
 
@@ -130,9 +108,10 @@ def accelerations(m, ws, t, y, user_force, user_motion):
     The prescribed entries of y are replaced by their laws before the evaluation. Returns
     ``OK``, ``SINGULAR_MASS`` or ``NON_FINITE`` (a non-finite state or acceleration).
     Results: ``ws.qdd``, ``ws.reaction``, and ``ws.q``/``ws.v``; on the dense path also M, B
-    and S (the articulated-body path leaves M and B as they were). The one compiled function
-    of the forward dynamics: numba compiles it once per process and model type, and only two
-    kernels link it (:mod:`mbs.core.entry`, docs/architecture.md).
+    and S (the articulated-body algorithm, ``m.tree_solver`` = 1, forms no M,
+    :func:`tree_accelerations`). The one compiled function of the forward dynamics: numba
+    compiles it once per process and model type, and only two kernels link it
+    (:mod:`mbs.core.entry`, docs/architecture.md).
     """
     nq = m.nq
     for i in range(nq):
@@ -147,8 +126,29 @@ def accelerations(m, ws, t, y, user_force, user_motion):
         ws.q[m.presc_q[i]] = ws.mot[0]
         ws.v[m.presc_v[i]] = ws.mot[1]
         ws.qdd[m.presc_v[i]] = ws.mot[2]
-    status = forward_dynamics(m, ws, t, user_force)
-    if status != OK:
+    status = tree_accelerations(m, ws, t, user_force)
+    if status == DENSE:
+        equation_terms(m, ws, ws.q, ws.v)
+        if m.n_user_force > 0:
+            user_force(t, ws.q, ws.v, ws.S)
+        # rhs_F = S_F − B_F − M_FP·q̈_P   (Eq. 13)
+        for a in range(m.free_v.size):
+            i = m.free_v[a]
+            s = ws.S[i] - ws.B[i]
+            for b in range(m.presc_v.size):
+                j = m.presc_v[b]
+                s -= ws.M[i, j] * ws.qdd[j]
+            ws.rhs[i] = s
+        if not _cholesky_solve_free(m, ws):
+            return SINGULAR_MASS
+        # S_P = M_PF·q̈_F + M_PP·q̈_P + B_P − S_P,applied   (Eq. 13)
+        for a in range(m.presc_v.size):
+            i = m.presc_v[a]
+            s = ws.B[i] - ws.S[i]
+            for j in range(m.nv):
+                s += ws.M[i, j] * ws.qdd[j]
+            ws.reaction[a] = s
+    elif status != OK:
         return status
     for i in range(m.nv):
         if not np.isfinite(ws.qdd[i]):
