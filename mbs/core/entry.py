@@ -172,8 +172,9 @@ def evaluate_kernel(cm, ws, t: float, y: np.ndarray, solve: bool = True) -> int:
 
 
 def evaluate(cm, ws, t: float, q: np.ndarray, v: np.ndarray, terms_only: bool = False) -> int:
-    """Evaluate the model at (t, q, v) into ``ws``: M, B, S and, unless ``terms_only``, the
-    accelerations ``ws.qdd`` and reactions ``ws.reaction`` (user forces and laws included).
-    Returns a status code (0 = OK)."""
+    """Evaluate the model at (t, q, v) into ``ws``: with ``terms_only`` M, B and S (without
+    user forces, the state as given), else the accelerations ``ws.qdd`` and reactions
+    ``ws.reaction`` (user forces and laws included; M, B and S too on the dense path, not on
+    the articulated-body one, ``ModelArrays.tree_solver``). Returns a status code (0 = OK)."""
     y = np.concatenate([np.asarray(q, dtype=float), np.asarray(v, dtype=float)])
     return evaluate_kernel(cm, ws, t, y, solve=not terms_only)
