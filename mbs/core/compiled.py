@@ -73,8 +73,8 @@ MAX_BODIES = 10_000
 #: coordinates, the dense path otherwise.
 SOLVERS = ("auto", "dense", "aba")
 #: The fewest velocity coordinates for which ``solver="auto"`` takes the articulated-body
-#: algorithm. On the chain of ``python -m benchmarks.bench_chain`` the ABA costs 0.90, 0.85,
-#: 0.64 and 0.47 times the dense path at 2, 4, 8 and 16 links: from 8 on it saves a third or
+#: algorithm. On the chain of ``python -m benchmarks.bench_chain`` the ABA costs 0.86, 0.84,
+#: 0.59 and 0.46 times the dense path at 2, 4, 8 and 16 links: from 8 on it saves 40 % or
 #: more, below it a few tenths of a µs, which do not pay for compiling both paths (a model on
 #: the ABA path also compiles the assembly, for its M, B and S).
 ABA_MIN_NV = 8
