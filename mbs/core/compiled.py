@@ -211,7 +211,7 @@ class Workspace(NamedTuple):
     ab_D: np.ndarray  # (nb+1,) 1/D, D = Sᵀ·Iᴬ·S + armature, of a free scalar joint
     ab_u: np.ndarray  # (nb+1,) u = τ − Sᵀ·pᴬ of a free scalar joint
     ab_L: np.ndarray  # (nb+1,6,6) Cholesky factor of Iᴬ of a free (6-coordinate) joint
-    ab_s6: np.ndarray  # (3,6) one body's vectors (rows named in kernels_aba)
+    ab_s6: np.ndarray  # (3,6) one body's vectors (rows named in kernels_scratch)
     ab_t66: np.ndarray  # (6,6) inertia-transform scratch
     ab_r66: np.ndarray  # (6,6) inertia-transform scratch
 

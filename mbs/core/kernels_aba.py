@@ -24,20 +24,15 @@ from ..base.codes import FREE, OK, PRISMATIC, REVOLUTE, SINGULAR_MASS
 from ..base.jit import hot
 from ..base.spatial import quat_rotation_into
 from .kernels_forces import applied_forces
-from .kernels_scratch import S33_P, S33_R
-
-# rows of ``ws.ab_s6`` (3, 6): the vectors of one body in the articulated-body passes
-_AB_PA = 0  # pᵃ: the bias force passed to the parent (body axes)
-_AB_AP = 1  # ᶜX_p·a_p + c: the acceleration before the joint's own (body axes)
-_AB_F = 2  # a free joint's S·τ − pᴬ, then its acceleration a (body axes)
+from .kernels_scratch import AB_AP, AB_F, AB_PA, S33_R
 
 
 @hot(inline="always")
 def _transform_inertia_to_parent(ws, b, p, Ia):
     """I_p += ᶜX_pᵀ·Ia·ᶜX_p for the 6 × 6 symmetric Ia of body b: with the blocks
     [[A, B], [Bᵀ, C]] rotated to the parent's axes (A' = Eᵀ·A·E, …) and shifted by ρ,
-    A_p += A' + ρ̃·B'ᵀ − B'·ρ̃ − ρ̃·C'·ρ̃, B_p += B' + ρ̃·C', C_p += C' (Featherstone 2008,
-    Eq. 2.66)."""
+    A_p += A' + ρ̃·B'ᵀ − B'·ρ̃ − ρ̃·C'·ρ̃, B_p += B' + ρ̃·C', C_p += C' (the transform of a
+    spatial inertia, Featherstone 2008, ch. 2)."""
     E = ws.Cp[b]
     T = ws.ab_t66  # rows 0–2: A·E, B·E; rows 3–5: C·E (column blocks 0–2, 3–5)
     R = ws.ab_r66  # the rotated blocks A', B' (rows 0–2) and C' (rows 3–5, columns 3–5)
@@ -99,7 +94,7 @@ def _transform_inertia_to_parent(ws, b, p, Ia):
 
 @hot(inline="always")
 def _force_to_parent(ws, b, p, f):
-    """f_p += ᶜX_pᵀ·f: n_p = Eᵀ·n + ρ × (Eᵀ·f), f_p = Eᵀ·f (Featherstone 2008, Eq. 2.25)."""
+    """f_p += ᶜX_pᵀ·f: n_p = Eᵀ·n + ρ × (Eᵀ·f), f_p = Eᵀ·f (Featherstone 2008, ch. 2)."""
     E = ws.Cp[b]
     n0 = E[0, 0] * f[0] + E[1, 0] * f[1] + E[2, 0] * f[2]
     n1 = E[0, 1] * f[0] + E[1, 1] * f[1] + E[2, 1] * f[2]
@@ -184,7 +179,6 @@ def tree_kinematics(m, ws, q, v):
     applied forces are subtracted in pass 2).
     """
     R = ws.s33[S33_R]
-    P = ws.s33[S33_P]  # A_pm·R (child → parent axes)
     A, r, w = ws.A, ws.r, ws.w
     for b in range(m.nb):
         p = m.parent[b]
@@ -204,12 +198,11 @@ def tree_kinematics(m, ws, q, v):
         for i in range(3):
             ws.ab_rho[b, i] = (m.offset[b, i] + Am[i, 0] * d0 + Am[i, 1] * d1
                                + Am[i, 2] * d2)
-            for j in range(3):
-                P[i, j] = Am[i, 0] * R[0, j] + Am[i, 1] * R[1, j] + Am[i, 2] * R[2, j]
+            for j in range(3):  # E = (A_pm·R)ᵀ
+                E[j, i] = Am[i, 0] * R[0, j] + Am[i, 1] * R[1, j] + Am[i, 2] * R[2, j]
         for i in range(3):
-            for j in range(3):
-                E[j, i] = P[i, j]
-                A[b, i, j] = A[p, i, 0] * P[0, j] + A[p, i, 1] * P[1, j] + A[p, i, 2] * P[2, j]
+            for j in range(3):  # A_b = A_p·Eᵀ
+                A[b, i, j] = A[p, i, 0] * E[j, 0] + A[p, i, 1] * E[j, 1] + A[p, i, 2] * E[j, 2]
         rho0, rho1, rho2 = ws.ab_rho[b, 0], ws.ab_rho[b, 1], ws.ab_rho[b, 2]
         for i in range(3):
             r[b, i] = r[p, i] + A[p, i, 0] * rho0 + A[p, i, 1] * rho1 + A[p, i, 2] * rho2
@@ -248,7 +241,7 @@ def tree_kinematics(m, ws, q, v):
         for i in range(3):
             w[b, i] = A[b, i, 0] * u0 + A[b, i, 1] * u1 + A[b, i, 2] * u2
             w[b, 3 + i] = vb[i]
-        # c = c_J + v_b × v_J (Featherstone 2008, Eq. 3.43 and Table 7.1)
+        # c = c_J + v_b × v_J (Featherstone 2008, Table 7.1)
         cb = ws.ab_c[b]
         cb[0] = o1 * j2 - o2 * j1
         cb[1] = o2 * j0 - o0 * j2
@@ -339,7 +332,7 @@ def _articulated_inertias(m, ws):
     factor of Iᴬ. The parent gets ᵇX_pᵀ·Iᵃ·ᵇX_p and ᵇX_pᵀ·pᵃ. Returns False when a pivot D
     (or Iᴬ of a free joint) is not positive."""
     A, f = ws.A, ws.f
-    pa = ws.ab_s6[_AB_PA]
+    pa = ws.ab_s6[AB_PA]
     for b in range(m.nb - 1, -1, -1):
         p = m.parent[b]
         jt = m.jtype[b]
@@ -420,8 +413,8 @@ def _accelerations_pass(m, ws):
     scalar joint's q̈ = (u − Uᵀ·a')/D; a = a' + S·q̈. A free (6-coordinate) joint's
     a = Iᴬ⁻¹·(S·τ − pᴬ) and q̈ = Sᵀ·(a − a'). A prescribed joint's reaction (Section 9.2):
     Sᵀ·(Iᴬ·a + pᴬ) + armature·q̈ − τ, the generalized force beyond the applied one."""
-    ap = ws.ab_s6[_AB_AP]
-    x = ws.ab_s6[_AB_F]
+    ap = ws.ab_s6[AB_AP]
+    x = ws.ab_s6[AB_F]
     for b in range(m.nb):
         p = m.parent[b]
         jt = m.jtype[b]

@@ -17,8 +17,9 @@ S3_RHO_RATE = 5  # ρ̇ in the parent: A_pm·ḋ, or Φ_k·η̇_p on a node (par
 S3_W_MARKER = 6  # Ω_m: the marker's angular velocity (child axes) [rad/s]
 S3_NODE_W = 7  # Ψ_k·η̇_p: a node marker's elastic rotation rate (parent axes) [rad/s]
 
-# ``ws.s33`` (6, 3, 3): rotation-like matrices; 0, 1, 4 of the kinematics, 2, 3, 5 of the
-# composite inertias (``kernels_composite``)
+# ``ws.s33`` (6, 3, 3): rotation-like matrices; 0, 1, 4 of the kinematics (0 also of the
+# articulated-body kinematics, ``kernels_aba``), 2, 3, 5 of the composite inertias
+# (``kernels_composite``)
 S33_R = 0  # R: the joint's rotation (child → marker)
 S33_P = 1  # P = A_p·A_pm (marker → world)
 S33_BC = 2  # B·C: the composite inertia's coupling block times C
@@ -45,3 +46,9 @@ S6_MJ = 2  # M_b·J_b[:, i]: one column of the body's mass times its Jacobian
 FA_A0 = 0  # a0 = Aᵀ·(R̈ − g) (body axes) [m/s²]
 FA_ALPHA = 1  # α = ω̇ (body axes) [rad/s²]
 FA_LIN = 2  # R̈ − g (world) [m/s²]
+
+# ``ws.ab_s6`` (3, 6): the spatial vectors of one body in the articulated-body passes
+# (:mod:`~mbs.core.kernels_aba`, body axes)
+AB_PA = 0  # pᵃ: the bias force passed to the parent
+AB_AP = 1  # a' = ᵇX_p·a_p + c: the acceleration before the joint's own
+AB_F = 2  # a free joint's S·τ − pᴬ, then its acceleration a

@@ -19,13 +19,13 @@ from .reference import _quat_rot, _rot, _skew, applied_forces
 
 
 def crm(v: np.ndarray) -> np.ndarray:
-    """The motion cross-product matrix v× (Featherstone 2008, Eq. 2.31)."""
+    """The motion cross-product matrix v× (Featherstone 2008, ch. 2)."""
     w, u = _skew(v[:3]), _skew(v[3:])
     return np.block([[w, np.zeros((3, 3))], [u, w]])
 
 
 def crf(v: np.ndarray) -> np.ndarray:
-    """The force cross-product matrix v×* = −(v×)ᵀ (Featherstone 2008, Eq. 2.32)."""
+    """The force cross-product matrix v×* = −(v×)ᵀ (Featherstone 2008, ch. 2)."""
     return -crm(v).T
 
 
@@ -36,7 +36,7 @@ def plucker(E: np.ndarray, r: np.ndarray) -> np.ndarray:
 
 def spatial_inertia(mass: float, com: np.ndarray, inertia_c: np.ndarray) -> np.ndarray:
     """A rigid body's spatial inertia at its frame origin from its mass [kg], mass centre [m]
-    and inertia about the mass centre [kg·m²] (Featherstone 2008, Eq. 2.63)."""
+    and inertia about the mass centre [kg·m²] (Featherstone 2008, ch. 2)."""
     c = _skew(com)
     return np.block([[inertia_c + mass * c @ c.T, mass * c], [mass * c.T, mass * np.eye(3)]])
 
