@@ -96,9 +96,10 @@ def test_aba_status_codes_are_those_of_the_dense_path():
         cm = model.compile(solver=solver)
         ws = cm.new_workspace()
         assert evaluate(cm, ws, 0.0, np.array([np.nan, 0.0]), np.zeros(2)) == NON_FINITE
-        massless = cm.arrays._replace(mass=np.array([1.0, 0.0]),
-                                      inertia_o=np.array([np.eye(3) * 0.1, np.zeros((3, 3))]))
-        cm.arrays = massless
+        mass, inertia = np.array([1.0, 0.0]), np.array([np.eye(3) * 0.1, np.zeros((3, 3))])
+        for a in (mass, inertia):
+            a.flags.writeable = False  # read-only as compiled arrays are: the same kernels
+        cm.arrays = cm.arrays._replace(mass=mass, inertia_o=inertia)
         cm._kernels = {}
         assert evaluate(cm, ws, 0.0, np.array([0.3, 0.2]), np.zeros(2)) == SINGULAR_MASS
 
