@@ -42,8 +42,8 @@ from .common import machine, peer_versions, table, time_rows
 
 COLUMNS = ["model", "integrator", "setting", "wall [s]", "× real time", "steps", "rhs evals",
            "µs per eval", "ΔΩ error [rad/s]", "speed-up vs LSODA"]
-TARGETS = {"lsoda": 30.0, "chain16": 2.0, "turbine": 100.0}
-MBS_EXPLICIT = ("mbs dopri5 (numba)", "mbs dop853 (numba)")
+TARGETS = {"lsoda": 30.0, "exudyn": 1.5, "chain16": 1.0, "chain128": 1.5, "turbine": 100.0}
+MBS_EXPLICIT = ("mbs dopri5 (numba)", "mbs dop853 (numba)", "mbs dop853, specialised (numba)")
 TURBINE_STEPS = [2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4]  # generalized-α step sizes [s]
 
 
@@ -126,10 +126,8 @@ def targets(rotor_rows, peers, turbine_out, chain, startup, viewer=None) -> list
         f"equal accuracy mbs takes {m['rhs evals']} evaluations at {m['µs per eval']:.2f} µs "
         f"each (inside numba, integrator and call from Python included), LSODA "
         f"{lsoda['rhs evals']} evaluations of the 8-line numpy Eq. 3 at "
-        f"{lsoda['µs per eval']:.1f} µs each: a 30× lead would need ≈ "
-        f"{lsoda['wall [s]'] / TARGETS['lsoda'] / m['rhs evals'] * 1e6:.2f} µs per evaluation, "
-        "a fifth of the arithmetic of one evaluation of this 4-body model "
-        "(`python -m benchmarks.bench_chain` gives the kernels' costs).")
+        f"{lsoda['µs per eval']:.1f} µs each: a {TARGETS['lsoda']:g}× lead needs ≤ "
+        f"{lsoda['wall [s]'] / TARGETS['lsoda'] / m['rhs evals'] * 1e6:.2f} µs per evaluation.")
     if "skipped" in peers:
         lines.append(f"- faster than Exudyn: not measured — {peers['skipped']}.")
     else:
@@ -137,6 +135,8 @@ def targets(rotor_rows, peers, turbine_out, chain, startup, viewer=None) -> list
                  ("Exudyn DOPRI5, symbolic drive", "mbs dopri5 (numba)"),
                  ("Exudyn DOPRI5, python drive", "mbs dop853 (numba)"),
                  ("Exudyn DOPRI5, symbolic drive", "mbs dop853 (numba)"),
+                 ("Exudyn DOPRI5, python drive", "mbs dop853, specialised (numba)"),
+                 ("Exudyn DOPRI5, symbolic drive", "mbs dop853, specialised (numba)"),
                  ("Exudyn generalized-α, python drive", "mbs generalized-α (numba)"),
                  ("Exudyn generalized-α, symbolic drive", "mbs generalized-α (numba)")]
         parts = []
@@ -148,6 +148,11 @@ def targets(rotor_rows, peers, turbine_out, chain, startup, viewer=None) -> list
             parts.append(f"{exu_label} / {mbs_label.replace(' (numba)', '')}: {ratio:.2f}")
         e = _row(peers["rows"], "Exudyn DOPRI5, python drive")
         es = _row(peers["rows"], "Exudyn DOPRI5, symbolic drive")
+        lead = es["wall [s]"] / m["wall [s]"]
+        lines.append(
+            f"- rotor_column, ≥ {TARGETS['exudyn']:g}× faster than Exudyn's C++ build with a "
+            f"symbolic drive: {lead:.2f}× with {m['integrator'].replace(' (numba)', '')} — "
+            f"{_verdict(lead >= TARGETS['exudyn'])}.")
         lines.append(
             f"- rotor_column, faster than Exudyn (wall-time ratio Exudyn / mbs, > 1 means mbs "
             f"is faster): {'; '.join(parts)} — {_verdict(ok)}. Exudyn's DOPRI5 costs "
@@ -167,6 +172,13 @@ def targets(rotor_rows, peers, turbine_out, chain, startup, viewer=None) -> list
             f"per call; the dense path {r['dense / Pinocchio']:.2f}×) — "
             f"{_verdict(r['ABA / Pinocchio'] <= TARGETS['chain16'])}. Both ABAs are O(N); "
             "the dense path forms the full mass matrix by virtual work and factors it.")
+        if 128 in rows:
+            r = rows[128]
+            lines.append(
+                f"- 128-link chain within {TARGETS['chain128']:g}× of Pinocchio: "
+                f"{r['ABA / Pinocchio']:.2f}× ({r['mbs ABA [µs/call]']:.1f} µs against "
+                f"{r['Pinocchio aba [µs/call]']:.1f} µs) — "
+                f"{_verdict(r['ABA / Pinocchio'] <= TARGETS['chain128'])}.")
     if "skipped" in turbine_out:
         lines.append(f"- wind turbine ≥ {TARGETS['turbine']:g}× real time: not measured — "
                      f"{turbine_out['skipped']}.")

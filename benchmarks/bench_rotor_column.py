@@ -1,6 +1,7 @@
 """The 20 s run-up of ``rotor_column`` (τ = 1.7): mbs against scipy on the hand-coded Eq. 3.
 
-mbs runs dopri5, dop853 and generalized-α. Accuracy is the final rotor speed against a
+mbs runs dopri5, dop853 (generic and specialised: ``simulate(specialise=True)``) and
+generalized-α. Accuracy is the final rotor speed against a
 tight-tolerance reference (DOP853 on Eq. 3, rtol 1e-12); each method runs at the loosest
 setting of a ladder (rtol 1e-2 … 1e-10 for the adaptive methods, h 20 ms … 0.5 ms for
 generalized-α) that keeps |ΔΩ(20 s)| < 1e-3 rad/s. All timings in one process, after JIT
@@ -46,10 +47,13 @@ def agreement(reference: np.ndarray, y: np.ndarray) -> dict:
                                           / np.abs(reference[:3])))}
 
 
-def mbs_run(cm, setting: float, method: str = "dopri5", t_end: float = T_END) -> mbs.Result:
-    """One run-up; ``setting`` is rtol (atol = rtol·1e-2) or, for "genalpha", the step h."""
+def mbs_run(cm, setting: float, method: str = "dopri5", t_end: float = T_END,
+            specialise: bool = False) -> mbs.Result:
+    """One run-up; ``setting`` is rtol (atol = rtol·1e-2) or, for "genalpha", the step h;
+    ``specialise``: the model's specialised right-hand side (``simulate(specialise=True)``)."""
     kw = {"h": setting} if method == "genalpha" else {"rtol": setting, "atol": setting * 1e-2}
-    return mbs.simulate(cm, t_end, method=method, dt_out=t_end, progress=False, **kw)
+    return mbs.simulate(cm, t_end, method=method, dt_out=t_end, progress=False,
+                        specialise=specialise, **kw)
 
 
 def scipy_run(method: str, rtol: float, t_end: float = T_END) -> dict:
@@ -77,20 +81,23 @@ def run(quick: bool = False, t_end: float = T_END, repeat: int | None = None,
     mbs_run(cm, 1e-6, t_end=min(t_end, 0.1))  # JIT warm-up (or numba cache load)
     mbs_run(cm, 1e-6, "dop853", t_end=min(t_end, 0.1))
     mbs_run(cm, 1e-2, "genalpha", t_end=min(t_end, 0.1))
+    mbs_run(cm, 1e-6, "dop853", t_end=min(t_end, 0.1), specialise=True)
     rows = []
 
     def omega_error(r):
         return abs(r.coord("q4", 1)[-1] - ref_omega)
 
-    for method, ladder, label, key in (("dopri5", TOLS, "mbs dopri5 (numba)", "rtol"),
-                                       ("dop853", TOLS, "mbs dop853 (numba)", "rtol"),
-                                       ("genalpha", STEPS, "mbs generalized-α (numba)", "h")):
-        setting, res, err = loosest(lambda s, m=method: mbs_run(cm, s, m, t_end),
+    for method, ladder, label, key, sp in (
+            ("dopri5", TOLS, "mbs dopri5 (numba)", "rtol", False),
+            ("dop853", TOLS, "mbs dop853 (numba)", "rtol", False),
+            ("dop853", TOLS, "mbs dop853, specialised (numba)", "rtol", True),
+            ("genalpha", STEPS, "mbs generalized-α (numba)", "h", False)):
+        setting, res, err = loosest(lambda s, m=method, x=sp: mbs_run(cm, s, m, t_end, x),
                                     omega_error, ladder, ACCURACY)
         rows.append({"model": "rotor_column", "integrator": label,
                      "setting": f"{key} {setting:g}", "steps": res.nsteps,
                      "rhs evals": res.nfev, "ΔΩ error [rad/s]": err,
-                     "run": lambda s=setting, m=method: mbs_run(cm, s, m, t_end)})
+                     "run": lambda s=setting, m=method, x=sp: mbs_run(cm, s, m, t_end, x)})
     for method in ("LSODA", "DOP853"):
         tol, out, err = loosest(lambda t, m=method: scipy_run(m, t, t_end),
                                 lambda o: abs(o["y"][7] - ref_omega), TOLS, ACCURACY)

@@ -45,6 +45,7 @@ def test_peer_missing_is_a_skip_line():
 def test_rotor_column_rows_reach_the_accuracy(rotor):
     rows = {r["integrator"]: r for r in rotor["rows"]}
     assert set(rows) == {"mbs dopri5 (numba)", "mbs dop853 (numba)",
+                         "mbs dop853, specialised (numba)",
                          "mbs generalized-α (numba)", "scipy LSODA on numpy Eq. 3",
                          "scipy DOP853 on numpy Eq. 3"}
     for r in rows.values():
@@ -128,9 +129,9 @@ def test_targets_state_reached_or_not(rotor):
     rows = [dict(r) for r in rotor["rows"]]
     for r in rows:
         r["µs per eval"] = r["wall [s]"] / r["rhs evals"] * 1e6
-    chain = {"rows": [{"N": 16, "mbs dense [µs/call]": 4.0, "mbs ABA [µs/call]": 3.0,
+    chain = {"rows": [{"N": 16, "mbs dense [µs/call]": 4.0, "mbs ABA [µs/call]": 1.6,
                        "Pinocchio aba [µs/call]": 2.0, "dense / Pinocchio": 2.0,
-                       "ABA / Pinocchio": 1.5}]}
+                       "ABA / Pinocchio": 0.8}]}
     startup = {"job_total": 1.0, "import": 0.5, "jit_warm": 0.3}
     lines = targets(rows, {"skipped": skipped("exudyn")}, {"skipped": "no turbine"}, chain,
                     startup)
