@@ -14,11 +14,12 @@ import pytest
 from conftest import random_state, random_tree
 
 import mbs
+from mbs.base.codes import LAW_POLYNOMIAL
 from mbs.core.base_motion import mounted
 from mbs.core.entry import RHS, entry_point, user_functions
 from mbs.core.prescribed import Constant, HarmonicPulse, Polynomial, Spinup, Table
 from mbs.core.reference import reference_terms
-from mbs.core.specialise import MAX_COORDINATES, generate, scope_reason, specialise
+from mbs.core.specialise import MAX_COORDINATES, generate, reuse, scope_reason, specialise
 from mbs.excitation.ground import add_ground_motion
 from mbs.models import rotor_column as rc
 
@@ -202,6 +203,7 @@ def test_a_changed_number_reuses_the_file_and_gives_the_new_physics():
     stamp = r0.path.stat().st_mtime_ns
     r1, _ = specialise(other)
     assert r1.path == r0.path and r1.function is r0.function
+    assert r1.params.tobytes() == g1.params.tobytes()  # gathered, not generated (reuse)
     assert r1.path.stat().st_mtime_ns == stamp  # not rewritten: numba's cache stays valid
     y = np.array([1e-3, -2e-3, 5e-4, 0.7, 1e-2, -3e-2, 2e-2, 25.0])
     dy = np.empty(8)
@@ -247,3 +249,122 @@ def test_mbs_run_specialise_equals_the_generic_run(tmp_path):
 def test_specialise_must_be_a_flag():
     with pytest.raises(mbs.ModelError, match="specialise must be True or False"):
         mbs.simulate(rc.build(visuals=False), 0.1, specialise="yes")
+
+
+# -- the numbers of a structure generated before, gathered without generating (reuse) ---------
+
+def _stand_in(cm, **arrays):
+    """``cm`` with some of its arrays replaced (what generate and reuse read of a model)."""
+    return SimpleNamespace(name=cm.name, arrays=cm.arrays._replace(**arrays),
+                           prescribed_names=cm.prescribed_names)
+
+
+def _other_numbers(cm, rng):
+    """``cm`` with every number of its arrays scaled by its own factor in [1.05, 1.5): the zero
+    pattern, the signs and the identity markers kept, every value new."""
+    a = cm.arrays
+    new = {}
+    for name, x in zip(a._fields, a, strict=True):
+        if isinstance(x, np.ndarray) and x.dtype.kind == "f":
+            new[name] = x * rng.uniform(1.05, 1.5, size=x.shape)
+    identity = np.all(a.mrot == np.eye(3), axis=(1, 2))
+    new["mrot"][identity] = np.eye(3)
+    return _stand_in(cm, **new)
+
+
+def _rotor_column_with_laws():
+    model = rc.build(visuals=False)
+    add_ground_motion(model, x=HarmonicPulse(2.0, 3.0, 0.5, 1.5, 0.2),
+                      y=Polynomial((0.0, 0.01, -0.02)))
+    return model
+
+
+def _reuse_equals_generate(cm, other):
+    base = generate(cm)  # recorded
+    reused = reuse(other)
+    assert reused is not None
+    fresh = generate(other)
+    assert reused.key == fresh.key == base.key and reused.source == fresh.source
+    assert reused.params.dtype == fresh.params.dtype
+    assert reused.params.tobytes() == fresh.params.tobytes()  # bitwise
+    assert not np.array_equal(fresh.params, base.params)  # other numbers, read from `other`
+
+
+@pytest.mark.parametrize("case", range(len(TREES)))
+def test_reuse_gives_generates_numbers_on_random_trees(case):
+    n_bodies, joints = TREES[case]
+    rng = np.random.default_rng(700 + case)
+    model = random_tree(rng, n_bodies, joints=joints)
+    scalar = [model.compile().q_names[i] for i in model.compile().arrays.scal_q]
+    if len(scalar) > 1:  # a prescribed coordinate, each law in turn
+        model.prescribe(scalar[0], LAWS[case % len(LAWS)])
+    cm = model.compile()
+    _reuse_equals_generate(cm, _other_numbers(cm, rng))
+
+
+def test_reuse_gives_generates_numbers_on_rotor_column_cases():
+    cm = _rotor_column_with_laws().compile()
+    _reuse_equals_generate(cm, _other_numbers(cm, np.random.default_rng(8)))
+    for numbers in ({"tau": 3.0, "e": 0.005}, {"c2": 2.5e5, "m2": 1234.0, "b1": 7.0e3}):
+        other = rc.build(visuals=False, **numbers).compile()
+        _reuse_equals_generate(rc.build(visuals=False).compile(), other)
+
+
+def _changed(cm, field, index, value):
+    x = getattr(cm.arrays, field).copy()
+    x[index] = value
+    if field == "inertia_o":  # symmetric
+        x[(index[0], index[2], index[1])] = value
+    return _stand_in(cm, **{field: x})
+
+
+def _structural_changes():
+    """(model, the same model with one structural feature changed): each kind of decision
+    of the generator on the arrays."""
+    rotor = _rotor_column_with_laws().compile()
+    tree_model = random_tree(np.random.default_rng(41), 3, joints=("revolute", "prismatic"))
+    tree = tree_model.compile()
+    a, t = rotor.arrays, tree.arrays
+    turned = np.array([[np.cos(0.3), -np.sin(0.3), 0.0], [np.sin(0.3), np.cos(0.3), 0.0],
+                       [0.0, 0.0, 1.0]])
+    massless = int(np.flatnonzero(a.mass == 0.0)[0])
+    frame = t.sd_frame.copy()  # world ↔ a's body axes, for an element whose a is a body
+    on_body = int(np.flatnonzero(t.pt_body[t.sd_a] >= 0)[0])
+    frame[on_body] = 1 - frame[on_body]
+    kind = a.presc_kind.copy()
+    kind[0] = LAW_POLYNOMIAL
+    return {
+        "a zero offset becomes nonzero": (rotor, _changed(rotor, "pt_pos", (0, 1), 0.1)),
+        "an offset becomes zero": (tree, _changed(tree, "offset", (1, 0), 0.0)),
+        "a mass centre becomes zero": (tree, _changed(tree, "com", (2, 1), 0.0)),
+        "an off-diagonal inertia becomes zero": (tree, _changed(tree, "inertia_o", (0, 0, 1),
+                                                                0.0)),
+        "a gravity component becomes zero": (tree, _changed(tree, "gravity", 2, 0.0)),
+        "a stiffness becomes zero": (tree, _changed(tree, "sd_k", (0, 1), 0.0)),
+        "a drive coefficient becomes zero": (rotor, _changed(rotor, "cf_coeff", (0, 2), 0.0)),
+        "a damping becomes zero": (rotor, _changed(rotor, "cs_d", 1, 0.0)),
+        "an armature becomes nonzero": (rotor, _changed(rotor, "armature", 3, 0.01)),
+        "a law parameter becomes zero": (rotor, _changed(rotor, "presc_par", (1, 1), 0.0)),
+        "an identity marker turns": (rotor, _changed(rotor, "mrot", 1, turned)),
+        "a marker becomes the identity": (tree, _changed(tree, "mrot", 1, np.eye(3))),
+        "a general axis goes onto a coordinate axis": (tree, _changed(
+            tree, "axis", 0, (0.0, 0.0, 1.7))),
+        "an axis along a coordinate axis flips": (rotor, _changed(rotor, "axis", 0,
+                                                                  (-1.0, 0.0, 0.0))),
+        "a massless frame gets a mass": (rotor, _changed(rotor, "mass", massless, 2.0)),
+        "a mass becomes negative": (tree, _changed(tree, "mass", 0, -1.0)),
+        "an element's axes change": (tree, _stand_in(tree, sd_frame=frame)),
+        "a law kind changes": (rotor, _stand_in(rotor, presc_kind=kind)),
+    }
+
+
+@pytest.mark.parametrize("change", list(_structural_changes()))
+def test_a_changed_structure_does_not_take_the_fast_path(change):
+    cm, changed = _structural_changes()[change]
+    base = generate(cm)
+    assert reuse(changed) is None  # refused: its own structure
+    fresh = generate(changed)
+    assert fresh.key != base.key  # the change was structural: the source differs
+    again = reuse(changed)  # recorded now, beside the first
+    assert again.key == fresh.key and again.params.tobytes() == fresh.params.tobytes()
+    assert reuse(cm).key == base.key

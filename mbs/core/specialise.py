@@ -140,34 +140,47 @@ _WORLD = _Body(ZERO3, IDENTITY, ZERO3, ZERO3, ZERO3, ZERO3, {})
 
 class _Generator:
     """One pass over the compiled arrays, emitting into a :class:`Program` and numbering the
-    model's nonzero numbers into ``params``."""
+    model's nonzero numbers into ``params``, with where each came from in ``sources``.
+
+    Every decision of the emitted code on a number of the model must be one that
+    :func:`structure_fingerprint` holds: whether it is exactly zero (:meth:`number`), whether
+    a marker rotation is the identity (:meth:`rotation`), the sign of an axis along a
+    coordinate axis (:meth:`axis`), whether a mass is positive; the integer arrays, shapes and
+    scalars are held whole."""
 
     def __init__(self, cm):
         self.cm = cm
         self.a = cm.arrays
         self.prog = Program()
         self.params: list[float] = []
+        self.sources: list[tuple[str, int]] = []  # (ModelArrays field, flat index) of a slot
 
     # -- numbers ----------------------------------------------------------------------------
-    def number(self, value: float) -> Expr:
-        """A number of the model: structurally zero, or the next slot of p."""
-        if float(value) == 0.0:
+    def number(self, field: str, *index: int) -> Expr:
+        """The number ``getattr(arrays, field)[index]``: structurally zero, or the next slot
+        of p."""
+        if float(getattr(self.a, field)[index]) == 0.0:
             return ZERO
-        return self.slot(value)
+        return self.slot(field, *index)
 
-    def slot(self, value: float) -> Expr:
-        """The next slot of p, whatever its value (law parameters)."""
+    def slot(self, field: str, *index: int) -> Expr:
+        """The next slot of p, whatever the number's value (law parameters)."""
+        array = getattr(self.a, field)
         k = len(self.params)
-        self.params.append(float(value))
+        self.params.append(float(array[index]))
+        self.sources.append((field, int(np.ravel_multi_index(index, array.shape))))
         return self.prog.assign(f"p{k}", f"p[{k}]")
 
-    def vector(self, values) -> list[Expr]:
-        return [self.number(x) for x in values]
+    def vector(self, field: str, *index: int) -> list[Expr]:
+        """The numbers of the row ``getattr(arrays, field)[index]``."""
+        row = getattr(self.a, field)[index]
+        return [self.number(field, *index, j) for j in range(row.shape[0])]
 
-    def rotation(self, R) -> list[list[Expr]]:
-        if np.array_equal(R, np.eye(3)):
+    def rotation(self, b: int) -> list[list[Expr]]:
+        """Body b's marker rotation A_pm: the identity (structure) or nine numbers."""
+        if np.array_equal(self.a.mrot[b], np.eye(3)):
             return IDENTITY
-        return [[self.number(R[i, j]) for j in range(3)] for i in range(3)]
+        return [[self.number("mrot", b, i, j) for j in range(3)] for i in range(3)]
 
     def axis(self, b: int) -> tuple[list[Expr], int]:
         """The joint axis: ±1 on one coordinate axis (structure, returned as its index) or
@@ -177,7 +190,7 @@ class _Generator:
         if nonzero.size == 1:
             k = int(nonzero[0])
             return [const(np.sign(ax[k])) if i == k else ZERO for i in range(3)], k
-        return self.vector(ax), -1
+        return self.vector("axis", b), -1
 
     # -- the program ------------------------------------------------------------------------
     def run(self) -> list[str]:
@@ -202,7 +215,7 @@ class _Generator:
         self.body_terms(bodies, wrench, is_free, m_terms, rhs_terms)
         self.coordinate_forces(q, v, is_free, rhs_terms)
         for i in free:  # rotor inertias on the joints' coordinates (armature)
-            m_terms.setdefault((i, i), []).append(self.number(a.armature[i]))
+            m_terms.setdefault((i, i), []).append(self.number("armature", i))
         for k, j in enumerate(presc):  # rhs_F = S_F − B_F − M_FP·q̈_P   (Eq. 13)
             for i in free:
                 mij = add(prog, *m_terms.get((i, j), []))
@@ -231,9 +244,9 @@ class _Generator:
             par = a.presc_par[i]
             names = (f"law_q{i}", f"law_v{i}", f"law_a{i}")
             if kind == LAW_CONSTANT:
-                qi, vi, ai = self.number(par[0]), ZERO, ZERO
+                qi, vi, ai = self.number("presc_par", i, 0), ZERO, ZERO
             elif kind == LAW_POLYNOMIAL:
-                c = self.vector(par)
+                c = self.vector("presc_par", i)
                 T = Expr("t")
                 qi, vi, ai = ZERO, ZERO, ZERO
                 for k in range(par.size - 1, -1, -1):
@@ -243,7 +256,7 @@ class _Generator:
                 for k in range(par.size - 1, 1, -1):
                     ai = add(prog, mul(ai, T), mul(const(k * (k - 1)), c[k]))
             elif kind == LAW_HARMONIC_PULSE:
-                amp, om, t0, dur, ph = (self.slot(x).code for x in par[:5])
+                amp, om, t0, dur, ph = (self.slot("presc_par", i, j).code for j in range(5))
                 te, vel, pos = f"law_te{i}", f"law_vel{i}", f"law_pos{i}"
                 lq, lv, la = names
                 prog.block([
@@ -262,7 +275,7 @@ class _Generator:
                     f"        {lv} = {vel}", f"        {la} = 0.0"], names)
                 qi, vi, ai = Expr(lq), Expr(lv), Expr(la)
             else:  # LAW_SPINUP
-                w, T = (self.slot(x).code for x in par[:2])
+                w, T = (self.slot("presc_par", i, j).code for j in range(2))
                 c = f"law_c{i}"
                 lq, lv, la = names
                 prog.block([
@@ -345,8 +358,8 @@ class _Generator:
         for b in range(a.nb):
             par = out[a.parent[b]] if a.parent[b] >= 0 else _WORLD
             R, d, dd, wrel, cols = self.joint(b, q, v)
-            u = self.vector(a.offset[b])
-            Apm = self.rotation(a.mrot[b])
+            u = self.vector("offset", b)
+            Apm = self.rotation(b)
             rho = vadd(prog, u, matvec(prog, Apm, d))  # ρ = u + A_pm·d
             P = matmul(prog, par.A, Apm)  # A_p·A_pm
             A = matmul(prog, P, R)
@@ -396,16 +409,16 @@ class _Generator:
             for i, e in enumerate(cross(prog, u, fl)):
                 ang[i].append(e)
 
-        g = self.vector(a.gravity)
+        g = self.vector("gravity")
         if any(not is_zero(e) for e in g):
             for b in range(a.nb):
                 if a.mass[b] > 0.0:
-                    mb = self.number(a.mass[b])
-                    add_point_force(b, self.vector(a.com[b]),
+                    mb = self.number("mass", b)
+                    add_point_force(b, self.vector("com", b),
                                     [prog.local(mul(mb, e)) for e in g])
         for e in range(a.sd_a.size):
             ia, ib = a.sd_a[e], a.sd_b[e]
-            ua, ub = self.vector(a.pt_pos[ia]), self.vector(a.pt_pos[ib])
+            ua, ub = self.vector("pt_pos", ia), self.vector("pt_pos", ib)
             ends = []
             for pt, u in ((ia, ua), (ib, ub)):
                 s = state(a.pt_body[pt])
@@ -420,8 +433,8 @@ class _Generator:
             delta = matTvec(prog, sa.A, dx)
             # co-rotational rate: Δ̇ − ω_a × Δ
             rate = vadd(prog, matTvec(prog, sa.A, dv), vneg(cross(prog, sa.wa, delta)))
-            k, dmp, rest = (self.vector(a.sd_k[e]), self.vector(a.sd_d[e]),
-                            self.vector(a.sd_rest[e]))
+            k, dmp, rest = (self.vector("sd_k", e), self.vector("sd_d", e),
+                            self.vector("sd_rest", e))
             lf = [add(prog, mul(k[i], add(prog, delta[i], neg(rest[i]))), mul(dmp[i], rate[i]))
                   for i in range(3)]
             F = matvec(prog, sa.A, lf)
@@ -449,12 +462,12 @@ class _Generator:
                 f = (ZERO3, ZERO3)
             A = body.A
             if massive:
-                m = self.number(a.mass[b])
-                c = self.vector(a.com[b])
+                m = self.number("mass", b)
+                c = self.vector("com", b)
                 JO = [[None] * 3 for _ in range(3)]
                 for i in range(3):
                     for j in range(i, 3):
-                        JO[i][j] = JO[j][i] = self.number(a.inertia_o[b, i, j])
+                        JO[i][j] = JO[j][i] = self.number("inertia_o", b, i, j)
 
                 def inertia(lin, angular, m=m, c=c, JO=JO, A=A):
                     """M_b·[lin; angular]."""
@@ -492,8 +505,8 @@ class _Generator:
             i = a.cs_v[e]
             if not is_free[i]:
                 continue
-            k, d, rest = (self.number(a.cs_k[e]), self.number(a.cs_d[e]),
-                          self.number(a.cs_rest[e]))
+            k, d, rest = (self.number("cs_k", e), self.number("cs_d", e),
+                          self.number("cs_rest", e))
             rhs_terms[i].append(neg(add(prog, mul(k, add(prog, q[a.cs_q[e]], neg(rest))),
                                         mul(d, v[i]))))
         for e in range(a.cf_v.size):
@@ -501,8 +514,8 @@ class _Generator:
             if not is_free[i]:
                 continue
             acc = ZERO
-            for c in a.cf_coeff[e, ::-1]:  # Horner from the highest power
-                acc = add(prog, mul(acc, v[i]), self.number(c))
+            for j in range(a.cf_coeff.shape[1] - 1, -1, -1):  # Horner from the highest power
+                acc = add(prog, mul(acc, v[i]), self.number("cf_coeff", e, j))
             rhs_terms[i].append(acc)
 
     def solve(self, M: list, rhs: list) -> list[Expr]:
@@ -577,18 +590,90 @@ class Generated(NamedTuple):
     key: str
 
 
+class _Recipe(NamedTuple):
+    """How to gather p for any model of one fingerprint (:func:`structure_fingerprint`): the
+    ``source`` and ``key`` generated for the first, ``size`` slots, and per ModelArrays field
+    the slots (``positions``) that its flat entries ``indices`` fill."""
+
+    source: str
+    key: str
+    size: int
+    gather: tuple  # ((field, positions, indices), …)
+
+    def params(self, arrays) -> np.ndarray:
+        p = np.zeros(max(self.size, 1))  # one slot at least (see generate)
+        for field, positions, indices in self.gather:
+            p[positions] = np.take(getattr(arrays, field), indices)
+        return p
+
+
+def _recipe(source: str, key: str, sources: list[tuple[str, int]]) -> _Recipe:
+    fields: dict[str, tuple[list, list]] = {}
+    for k, (field, index) in enumerate(sources):
+        positions, indices = fields.setdefault(field, ([], []))
+        positions.append(k)
+        indices.append(index)
+    return _Recipe(source, key, len(sources), tuple(
+        (field, np.array(positions, dtype=np.int64), np.array(indices, dtype=np.int64))
+        for field, (positions, indices) in fields.items()))
+
+
+#: The recipes of the structures generated in this process, by fingerprint.
+_RECIPES: dict[tuple, _Recipe] = {}
+
+
+def structure_fingerprint(arrays) -> tuple:
+    """Everything of ``arrays`` (:class:`~mbs.core.compiled.ModelArrays`) that the generated
+    source depends on, and nothing of the numbers that p carries: the scalars, dtypes and
+    shapes, the integer arrays whole, which numbers are exactly zero, which marker rotations
+    are the identity, the signs of the axes along a coordinate axis and which masses are
+    positive (the decisions of ``_Generator`` on values), as a hashable tuple. Equal
+    fingerprints give equal sources; a fingerprint may be finer than the source (two
+    fingerprints, one key)."""
+    layout, data = [], []
+    for x in arrays:
+        if isinstance(x, np.ndarray):
+            layout += (x.dtype.char, x.shape)  # the layout makes the joined bytes unambiguous
+            data.append((x == 0.0).tobytes() if x.dtype.kind == "f" else x.tobytes())
+        else:
+            layout.append(x)
+    ax = arrays.axis
+    on_axis = (ax != 0.0).sum(axis=1) == 1  # its length follows from axis's zero pattern
+    data.append(np.sign(ax[on_axis]).tobytes())  # ±1 along a coordinate axis
+    data.append(np.all(arrays.mrot == np.eye(3), axis=(1, 2)).tobytes())
+    data.append((arrays.mass > 0.0).tobytes())
+    return GENERATOR_VERSION, tuple(layout), b"".join(data)
+
+
 def generate(cm) -> Generated:
-    """The source of ``cm``'s specialised right-hand side and its numbers p. Raises
-    ValueError when the model is out of scope (:func:`scope_reason`)."""
+    """The source of ``cm``'s specialised right-hand side and its numbers p, generated (and
+    recorded for :func:`reuse`). Raises ValueError when the model is out of scope
+    (:func:`scope_reason`)."""
     reason = scope_reason(cm)
     if reason is not None:
         raise ValueError(f"model '{cm.name}' has no specialised right-hand side: {reason}")
     gen = _Generator(cm)
     body = "".join(f"    {line}\n" for line in gen.run())
     key = structure_key(body)
+    source = _HEADER.format(key=key) + body
+    _RECIPES[structure_fingerprint(cm.arrays)] = _recipe(source, key, gen.sources)
     # p is never empty (a numba array argument of size 0 is fine, but one slot keeps the
     # layout the same for every model)
-    return Generated(_HEADER.format(key=key) + body, np.array(gen.params or [0.0]), key)
+    return Generated(source, np.array(gen.params or [0.0]), key)
+
+
+def reuse(cm) -> Generated | None:
+    """What :func:`generate` gives for ``cm``, without generating: the source and key of a
+    model of equal :func:`structure_fingerprint` generated in this process, and ``cm``'s own
+    numbers gathered from its arrays where that model's came from (a sweep's cases: tens of
+    microseconds against milliseconds). None when no such model was generated (or ``cm`` is
+    out of scope)."""
+    if scope_reason(cm) is not None:
+        return None
+    recipe = _RECIPES.get(structure_fingerprint(cm.arrays))
+    if recipe is None:
+        return None
+    return Generated(recipe.source, recipe.params(cm.arrays), recipe.key)
 
 
 def structure_key(body: str) -> str:
@@ -641,7 +726,7 @@ def specialise(cm) -> tuple[SpecialisedRHS | None, str]:
     if reason is not None:
         return None, reason
     if cm._specialised is None:
-        generated = generate(cm)
+        generated = reuse(cm) or generate(cm)
         function, path, seconds = load(generated.source, generated.key)
         cm._specialised = SpecialisedRHS(function, FunctionPointer(
             function, SPECIALISED_RHS_SIGNATURE), generated.params, generated.key, path,
@@ -650,5 +735,5 @@ def specialise(cm) -> tuple[SpecialisedRHS | None, str]:
 
 
 __all__ = ["GENERATOR_VERSION", "MAX_COORDINATES", "Generated", "SpecialisedRHS", "generate",
-           "load",
-           "scope_reason", "specialise", "specialised_folder", "structure_key"]
+           "load", "reuse", "scope_reason", "specialise", "specialised_folder",
+           "structure_fingerprint", "structure_key"]
