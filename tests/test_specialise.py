@@ -346,6 +346,8 @@ def _structural_changes():
         "an armature becomes nonzero": (rotor, _changed(rotor, "armature", 3, 0.01)),
         "a law parameter becomes zero": (rotor, _changed(rotor, "presc_par", (1, 1), 0.0)),
         "an identity marker turns": (rotor, _changed(rotor, "mrot", 1, turned)),
+        "an identity marker turns half a turn (its zeros kept)": (rotor, _changed(
+            rotor, "mrot", 1, np.diag([1.0, -1.0, -1.0]))),
         "a marker becomes the identity": (tree, _changed(tree, "mrot", 1, np.eye(3))),
         "a general axis goes onto a coordinate axis": (tree, _changed(
             tree, "axis", 0, (0.0, 0.0, 1.7))),
