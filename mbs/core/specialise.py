@@ -22,7 +22,9 @@ The numbers — masses, inertias, offsets, marker rotations, general axes, gravi
 dampings, rest lengths, drive coefficients, armatures, law parameters — are the array ``p``
 (:attr:`SpecialisedRHS.params`), so that the source depends on the structure alone: its hash is
 the cache key (:func:`structure_key`), two models of equal structure share the file, and a
-sweep over numbers that keeps the zero pattern reuses the compiled kernel.
+sweep over numbers that keeps the zero pattern reuses the compiled kernel. Within a process a
+model of a :func:`structure_fingerprint` generated before is not generated again:
+:func:`reuse` gathers its p from its arrays where the first model's numbers came from.
 
 Out of scope (``None`` with the reason, :func:`scope_reason`): flexible bodies, user forces,
 user or sampled prescribed motions, and more than :data:`MAX_COORDINATES` coordinates.
