@@ -14,7 +14,7 @@ import pytest
 from conftest import random_state, random_tree
 
 import mbs
-from mbs.base.codes import LAW_POLYNOMIAL
+from mbs.base.codes import LAW_POLYNOMIAL, PRISMATIC, REVOLUTE
 from mbs.core.base_motion import mounted
 from mbs.core.entry import RHS, entry_point, user_functions
 from mbs.core.prescribed import Constant, HarmonicPulse, Polynomial, Spinup, Table
@@ -295,10 +295,11 @@ def test_reuse_gives_generates_numbers_on_random_trees(case):
     n_bodies, joints = TREES[case]
     rng = np.random.default_rng(700 + case)
     model = random_tree(rng, n_bodies, joints=joints)
-    scalar = [model.compile().q_names[i] for i in model.compile().arrays.scal_q]
+    cm = model.compile()
+    scalar = [cm.q_names[i] for i in cm.arrays.scal_q]
     if len(scalar) > 1:  # a prescribed coordinate, each law in turn
         model.prescribe(scalar[0], LAWS[case % len(LAWS)])
-    cm = model.compile()
+        cm = model.compile()
     _reuse_equals_generate(cm, _other_numbers(cm, rng))
 
 
@@ -331,6 +332,8 @@ def _structural_changes():
     frame = t.sd_frame.copy()  # world ↔ a's body axes, for an element whose a is a body
     on_body = int(np.flatnonzero(t.pt_body[t.sd_a] >= 0)[0])
     frame[on_body] = 1 - frame[on_body]
+    joint = t.jtype.copy()  # revolute ↔ prismatic
+    joint[0] = PRISMATIC if joint[0] == REVOLUTE else REVOLUTE
     kind = a.presc_kind.copy()
     kind[0] = LAW_POLYNOMIAL
     return {
@@ -357,6 +360,7 @@ def _structural_changes():
         "a mass becomes negative": (tree, _changed(tree, "mass", 0, -1.0)),
         "an element's axes change": (tree, _stand_in(tree, sd_frame=frame)),
         "a law kind changes": (rotor, _stand_in(rotor, presc_kind=kind)),
+        "a joint type changes": (tree, _stand_in(tree, jtype=joint)),
     }
 
 

@@ -667,9 +667,9 @@ def generate(cm) -> Generated:
 def reuse(cm) -> Generated | None:
     """What :func:`generate` gives for ``cm``, without generating: the source and key of a
     model of equal :func:`structure_fingerprint` generated in this process, and ``cm``'s own
-    numbers gathered from its arrays where that model's came from (a sweep's cases: tens of
-    microseconds against milliseconds). None when no such model was generated (or ``cm`` is
-    out of scope)."""
+    numbers gathered from its arrays where that model's came from (a sweep's cases: about a
+    tenth of a millisecond against milliseconds). None when no such model was generated (or
+    ``cm`` is out of scope)."""
     if scope_reason(cm) is not None:
         return None
     recipe = _RECIPES.get(structure_fingerprint(cm.arrays))
@@ -728,7 +728,9 @@ def specialise(cm) -> tuple[SpecialisedRHS | None, str]:
     if reason is not None:
         return None, reason
     if cm._specialised is None:
-        generated = reuse(cm) or generate(cm)
+        generated = reuse(cm)
+        if generated is None:
+            generated = generate(cm)
         function, path, seconds = load(generated.source, generated.key)
         cm._specialised = SpecialisedRHS(function, FunctionPointer(
             function, SPECIALISED_RHS_SIGNATURE), generated.params, generated.key, path,
