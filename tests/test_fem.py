@@ -366,7 +366,11 @@ def test_mode_names_separate_degenerate_planes():
     names = modal_reduction(fe, modes=10).mode_names
     for n in (1, 2, 3, 4):
         assert names.index(f"bend_y{n}") + 1 == names.index(f"bend_z{n}")
-    assert beam.frequencies[0] == pytest.approx(beam.frequencies[1], rel=1e-12)
+    # the planes are solved apart, on matrices of the same physics in other orders: equal to
+    # the eigensolver's accuracy, ~ε·λ_max/λ_1 relative (1.2e-9 here; they differ by 4e-12)
+    lam = lowest_eigs(fe, n=None)
+    accuracy = 10 * np.finfo(float).eps * lam[-1] / lam[0]
+    assert beam.frequencies[0] == pytest.approx(beam.frequencies[1], rel=accuracy)
     y1, z1 = beam.mode_index("bend_y1"), beam.mode_index("bend_z1")
     assert np.abs(beam.phi[:, [0, 2], y1]).max() < 1e-10 * np.abs(beam.phi[:, 1, y1]).max()
     assert np.abs(beam.phi[:, [0, 1], z1]).max() < 1e-10 * np.abs(beam.phi[:, 2, z1]).max()
@@ -375,7 +379,7 @@ def test_mode_names_separate_degenerate_planes():
     assert beam.psi[-1, 2, y1] > 0 and beam.psi[-1, 1, z1] < 0
     picked = modal_reduction(fe, modes=["torsion1", "bend_z2"])
     assert picked.mode_names == ["torsion1", "bend_z2"]
-    assert picked.frequencies[1] == pytest.approx(beam.frequencies[3], rel=1e-12)
+    assert picked.frequencies[1] == pytest.approx(beam.frequencies[3], rel=accuracy)
     assert picked.frequencies[0] == pytest.approx(
         np.pi / 4 * np.sqrt(sec.GJ / sec.rhoJ), rel=1e-3)
 

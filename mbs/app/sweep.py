@@ -27,27 +27,23 @@ the accuracy: a directory resumed with the other one mixes the two.
 Cases run locally in a :class:`concurrent.futures.ProcessPoolExecutor` (spawn start method,
 kept for the next sweep of the process and ended with it, see :mod:`mbs.app.workers`), or on a
 ``dask.distributed`` cluster given by its scheduler address or a ``distributed.Client``, in
-batches of a few cases, a bounded number in flight. Every case goes through :func:`run_case`
-and :func:`mbs.app.runner.run_scenario`, the path from a scenario to a simulated result that
-``mbs run`` takes too (importable from here as well). A process, worker or not, builds the
-case's model without its visuals and compiles it reusing what it found for the previous case
-of the same model and scenario (:func:`mbs.core.compiled.recompile`: the compiled entry
-points when the arrays have the same layout), so that a case of a small model costs little
-more than its integration; the results are those of a case run on its own. A case that raises,
-or whose simulation fails, is recorded with its error message; it never stops the sweep. The
-map plots the figure that the model's ``SUMMARY_KEYS`` names (see :mod:`mbs.app.registry`).
+batches of a few cases, a bounded number in flight. A batch runs through
+:func:`~mbs.app.sweep_cases.run_cases` (:mod:`mbs.app.sweep_cases`: each case prepared as
+``mbs run`` prepares it, :func:`mbs.app.runner.prepare_scenario`, reusing the compiled model of
+the case before; the batch integrated in one :func:`mbs.simulate_many` call; the results those
+of cases run on their own; a case that raises or fails is a record with its message and never
+stops the sweep). The map plots the figure that the model's ``SUMMARY_KEYS`` names (see
+:mod:`mbs.app.registry`).
 """
 
 from __future__ import annotations
 
 import argparse
-import hashlib
 import itertools
 import json
 import math
 import os
 import sys
-import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
@@ -62,7 +58,6 @@ from ..base.files import (
     output_directory_problem,
 )
 from .registry import (
-    MODEL_PACKAGE,
     ModelLoadError,
     load_model,
     model_label,
@@ -72,14 +67,20 @@ from .registry import (
 )
 from .runner import (
     end_time,
-    finish_scenario,
-    prepare_scenario,
     run_scenario,
     scenario_name,
     simulation_settings,
 )
+from .sweep_cases import (
+    ACCURACIES,
+    canonical_value,
+    case_id,
+    check_accuracy,
+    id_name,
+    run_case,
+    run_cases,
+)
 from .sweep_table import (
-    RESERVED,
     STATUS_ERROR,
     STATUS_FAILED,
     STATUS_INTERRUPTED,
@@ -117,8 +118,6 @@ TABLE_FILE = "sweep.csv"
 PLOT_FILE = "sweep.png"
 #: The lock file of a running sweep (its process id): one sweep at a time in a directory.
 LOCK_FILE = "sweep.lock"
-#: The accuracy of a sweep's cases: the scenario's ``"sweep"`` settings, or its own.
-ACCURACIES = ("sweep", "scenario")
 #: The most cases in a batch handed to a worker (fewer when the sweep is small: about eight
 #: batches per worker); the cases of a batch whose worker dies are all retried on resume.
 MAX_BATCH = 16
@@ -206,39 +205,6 @@ def _module(model: str | ModuleType) -> ModuleType:
     return load_model(model) if isinstance(model, str) else model
 
 
-def _id_name(module: ModuleType) -> str:
-    """The model's name in its case ids: how it is loaded (:func:`model_source`), except that
-    a built-in model keeps the name ``models.NAME`` it had before it was installed as
-    ``mbs.models.NAME``, so that the sweep directories written then still resume."""
-    source = model_source(module)
-    if source.startswith(MODEL_PACKAGE + "."):
-        return source.split(".", 1)[1]
-    return source
-
-
-def _canonical(value):
-    """A value as it enters the case id and the records: floats for numbers, text otherwise."""
-    if isinstance(value, (bool, np.bool_)):
-        return float(value)
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        return float(value)
-    if isinstance(value, np.generic):
-        return value.item()
-    return value if isinstance(value, str) else str(value)
-
-
-def case_id(model_name: str, scenario: str, params: Mapping, t_end: float) -> str:
-    """The stable id of a case: 16 hex digits of the SHA-256 of the model's name (the module
-    name, ``models.NAME`` for a built-in model, the resolved path for a model file), the
-    scenario, the resolved parameters (numbers as floats) and the end time [s]."""
-    key = {
-        "model": model_name, "scenario": scenario, "t_end": float(t_end),
-        "params": {k: _canonical(v) for k, v in params.items()},
-    }
-    text = json.dumps(key, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
 def cases(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: str | None = None,
           t_end: float | None = None) -> list[dict]:
     """The full-factorial cases of ``grid`` for ``model`` (a name or module), last key fastest.
@@ -278,7 +244,7 @@ def _iter_cases(module: ModuleType, grid: Mapping[str, Sequence], scenario: str,
         if values.ndim != 1 or values.size == 0:
             raise ValueError(f"grid values of {key!r} must be a non-empty 1-D list, "
                              f"got shape {values.shape}")
-        columns.append([_canonical(v) for v in values.tolist()])
+        columns.append([canonical_value(v) for v in values.tolist()])
     size = math.prod(len(c) for c in columns)
     if size > MAX_CASES:
         raise ValueError(f"the grid has {size} cases, more than the {MAX_CASES} a sweep takes "
@@ -288,196 +254,12 @@ def _iter_cases(module: ModuleType, grid: Mapping[str, Sequence], scenario: str,
 
 def _generate(module: ModuleType, keys: list, columns: list, scenario: str,
               t_end: float) -> Iterator[dict]:
-    id_name, source = _id_name(module), model_source(module)
+    name, source = id_name(module), model_source(module)
     for index, combo in enumerate(itertools.product(*columns)):
         params = dict(zip(keys, combo, strict=True))
         resolved = resolve_parameters(module, params, scenario)
-        yield {"index": index, "id": case_id(id_name, scenario, resolved, t_end),
+        yield {"index": index, "id": case_id(name, scenario, resolved, t_end),
                "model": source, "scenario": scenario, "t_end": t_end, "params": params}
-
-
-# ------------------------------------------------------------------------------------------
-# one case
-
-
-def _scalar_figures(figures: Mapping, taken: set) -> dict:
-    """The scalar entries of a summary (numbers, booleans, text, None) as plain Python values;
-    a name that clashes with a record key is prefixed with ``summary.``."""
-    out = {}
-    for k, v in figures.items():
-        if isinstance(v, np.generic):
-            v = v.item()
-        if not (v is None or isinstance(v, (bool, int, float, str))):
-            continue
-        name = str(k)
-        if name in taken:
-            name = f"summary.{name}"
-        out[name] = v
-    return out
-
-
-#: The compiled model of the last case of each (model, scenario) run in this process, which
-#: the next one reuses (:func:`mbs.core.compiled.recompile`); at most ``_REMEMBERED`` kept.
-_PREVIOUS: dict = {}
-_REMEMBERED = 8
-
-
-def _check_accuracy(accuracy: str) -> None:
-    if accuracy not in ACCURACIES:
-        raise ValueError(f"Invalid accuracy {accuracy!r}. Valid accuracies: {list(ACCURACIES)}")
-
-
-def _remember(key: tuple, compiled) -> None:
-    """Keep ``compiled`` as the model the next case of ``key`` (model, scenario) reuses."""
-    _PREVIOUS[key] = compiled
-    while len(_PREVIOUS) > _REMEMBERED:
-        _PREVIOUS.pop(next(iter(_PREVIOUS)))
-
-
-class _Case:
-    """One case on its way: its record so far, its module and prepared scenario (None when
-    preparing it raised), and when it started (:func:`time.perf_counter`)."""
-
-    def __init__(self, model_name: str, scenario: str | None, params: Mapping,
-                 t_end: float | None, accuracy: str):
-        self.start = time.perf_counter()
-        params = {str(k): _canonical(v) for k, v in params.items()}
-        self.record = {"id": None, "model": model_name, "scenario": scenario, "t_end": t_end,
-                       **params}
-        self.outcome = {"status": STATUS_ERROR, "message": "", "wall_time": 0.0, "steps": 0}
-        self.figures: dict = {}
-        self.module = self.prepared = None
-        self.wall = 0.0  # time spent on this case outside its own preparation [s]
-        try:
-            _check_accuracy(accuracy)
-            module = load_model(model_name)
-            scenario = scenario_name(module, scenario)
-            t_end = end_time(module, scenario, t_end)
-            resolved = resolve_parameters(module, params, scenario)
-            source = model_source(module)
-            self.record.update(id=case_id(_id_name(module), scenario, resolved, t_end),
-                               model=source, scenario=scenario, t_end=t_end)
-            settings = simulation_settings(module, scenario, sweep=accuracy == "sweep")
-            self.key = (source, scenario)
-            self.prepared = prepare_scenario(module, scenario, params, t_end,
-                                             settings=settings, visuals=False,
-                                             previous=_PREVIOUS.pop(self.key, None))
-            _remember(self.key, self.prepared.compiled)
-            self.module = module
-        except Exception as exc:  # a failing case is data, not the end of the sweep
-            self.fail(exc)
-        self.wall = time.perf_counter() - self.start
-
-    def fail(self, exc: BaseException) -> None:
-        self.outcome["status"] = STATUS_ERROR
-        self.outcome["message"] = f"{type(exc).__name__}: {exc}"
-        self.prepared = None
-
-    def finish(self, result, wall: float) -> None:
-        """The case's outcome and figures from its ``result``, simulated in ``wall`` [s]."""
-        t0 = time.perf_counter()
-        try:
-            summary = finish_scenario(self.module, self.prepared, result)
-            self.outcome["status"] = {0: STATUS_OK, 1: STATUS_INTERRUPTED}.get(result.status,
-                                                                               STATUS_FAILED)
-            self.outcome["message"] = str(result.message)
-            self.outcome["steps"] = int(result.nsteps)
-            self.figures = _scalar_figures(summary, set(self.record) | RESERVED)
-        except Exception as exc:
-            self.fail(exc)
-        self.wall += wall + time.perf_counter() - t0
-
-    def simulate(self) -> None:
-        """Simulate the case on its own (:func:`mbs.simulate`)."""
-        from ..solve.simulate import simulate  # here: the command line loads numba later
-
-        t0 = time.perf_counter()
-        try:
-            result = simulate(self.prepared.compiled, self.prepared.t_end, progress=False,
-                              **self.prepared.settings)
-        except Exception as exc:
-            self.fail(exc)
-            self.wall += time.perf_counter() - t0
-            return
-        self.finish(result, time.perf_counter() - t0)
-
-    def as_record(self) -> dict:
-        self.outcome["wall_time"] = self.wall
-        return {**self.record, **self.outcome, **self.figures}
-
-
-def run_case(model_name: str, scenario: str | None, params: Mapping,
-             t_end: float | None = None, accuracy: str = "scenario") -> dict:
-    """Run one case and return its flat record; never raises for a failing case.
-
-    ``accuracy`` "scenario" simulates with the scenario's own settings (what ``mbs run``
-    computes), "sweep" with those of its ``"sweep"`` entry (see :mod:`mbs.app.sweep`). The
-    model is built without visuals and compiled reusing what the previous case of the same
-    model and scenario found in this process; the figures are those of a run on its own.
-
-    The record holds ``id``, ``model``, ``scenario``, ``t_end`` [s], the parameters of
-    ``params`` (one key each), ``status`` ("ok", "failed" when the simulation stopped early,
-    "interrupted", or "error" when something raised), ``message``, ``wall_time`` [s] (the whole
-    case: build, compile, simulate, summarize), ``steps``, and the scalar key figures of the
-    module's ``summary()``.
-    """
-    case = _Case(model_name, scenario, params, t_end, accuracy)
-    if case.prepared is not None:
-        case.simulate()
-    return case.as_record()
-
-
-#: The settings with which cases run together through :func:`mbs.simulate_many`.
-_ENSEMBLE_SETTINGS = {"dt_out", "method", "rtol", "atol", "max_step", "chunks", "accelerations",
-                      "specialise", "q0", "v0"}
-
-
-def _ensemble_key(case: _Case):
-    """Cases of equal keys integrate in one :func:`mbs.simulate_many` call; None: on its own
-    (a method or setting that only :func:`mbs.simulate` has)."""
-    from ..solve.ensemble import ENSEMBLE_METHODS
-
-    kw = case.prepared.settings
-    if kw.get("method") not in ENSEMBLE_METHODS or set(kw) - _ENSEMBLE_SETTINGS:
-        return None
-    fixed = tuple(sorted((k, v) for k, v in kw.items() if k not in ("q0", "v0")))
-    return case.key, case.prepared.t_end, fixed
-
-
-def run_cases(batch: Sequence[tuple], accuracy: str = "scenario") -> list[dict]:
-    """Run the cases of ``batch`` (tuples ``(model, scenario, params, t_end)``, the arguments
-    of :func:`run_case`) in this process; their records, in order, each as :func:`run_case`
-    gives it. The task that a sweep hands to a worker process or a dask worker. Cases of one
-    model, scenario, end time and settings, integrated by dopri5 or dop853, run together in
-    one :func:`mbs.simulate_many` call (one numba call for all of them, the same steps as
-    their single runs); the others one by one."""
-    from ..solve.ensemble import simulate_many
-
-    cases = [_Case(*args, accuracy=accuracy) for args in batch]
-    together: dict = {}
-    for case in cases:
-        if case.prepared is None:
-            continue
-        key = _ensemble_key(case)
-        if key is None:
-            case.simulate()
-        else:
-            together.setdefault(key, []).append(case)
-    for members in together.values():
-        kw = {k: v for k, v in members[0].prepared.settings.items() if k not in ("q0", "v0")}
-        states = {k: [c.prepared.settings.get(k) for c in members] for k in ("q0", "v0")}
-        try:
-            results = simulate_many([c.prepared.compiled for c in members],
-                                    members[0].prepared.t_end, progress=False,
-                                    **{k: v for k, v in states.items()
-                                       if any(s is not None for s in v)}, **kw)
-        except Exception as exc:
-            for case in members:
-                case.fail(exc)
-            continue
-        for case, result in zip(members, results, strict=True):
-            case.finish(result, result.wall_time)
-    return [case.as_record() for case in cases]
 
 
 # ------------------------------------------------------------------------------------------
@@ -584,7 +366,7 @@ def run_sweep(model: str | ModuleType, grid: Mapping[str, Sequence], scenario: s
     module = _module(model)
     scenario = scenario_name(module, scenario)
     t_end = end_time(module, scenario, t_end)
-    _check_accuracy(accuracy)
+    check_accuracy(accuracy)
     if workers is not None and workers < 0:
         raise ValueError(f"workers must be ≥ 0, got {workers}")
     simulation_settings(module, scenario, sweep=True)  # an unknown setting: before any case

@@ -89,11 +89,17 @@ def compiled_kernel(kernel: Kernel, argument_types: tuple):
     return _COMPILED[key]
 
 
+def kernel_for(kernel: Kernel, arrays, workspace):
+    """The entry point of ``kernel`` for model arrays and a workspace of the types of
+    ``arrays`` and ``workspace`` (e.g. the stacked arrays of an ensemble,
+    :mod:`mbs.solve.batch`)."""
+    return compiled_kernel(kernel, (numba.typeof(arrays), numba.typeof(workspace)))
+
+
 def entry_point(cm, kernel: Kernel):
     """The compiled entry point of ``kernel`` for the compiled model ``cm``, looked up once."""
     if kernel.name not in cm._kernels:
-        types_ = (numba.typeof(cm.arrays), numba.typeof(cm.new_workspace()))
-        cm._kernels[kernel.name] = compiled_kernel(kernel, types_)
+        cm._kernels[kernel.name] = kernel_for(kernel, cm.arrays, cm.new_workspace())
     return cm._kernels[kernel.name]
 
 

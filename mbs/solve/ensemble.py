@@ -14,7 +14,6 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 
-import numba
 import numpy as np
 
 from ..base.checks import positive_int, state_vector
@@ -25,8 +24,8 @@ from ..core.entry import (
     PROJECT_SOLVE,
     SAMPLES,
     SOLVE,
-    compiled_kernel,
     entry_point,
+    kernel_for,
     user_functions,
 )
 from .batch import MANY, METHOD_DOP853, METHOD_DOPRI5, stack_arrays
@@ -202,7 +201,7 @@ def _run_group(cms: list[CompiledModel], states: list[np.ndarray], rhs: list[tup
         info[c, I_H] = min(1e-3 * span, max_step, span / (nt - 1))
     status0 = info[:, I_STATUS].astype(int)
     stacked = stack_arrays([cm.arrays for cm in cms])
-    kernel = compiled_kernel(MANY, (numba.typeof(stacked), numba.typeof(ws)))
+    kernel = kernel_for(MANY, stacked, ws)
     sf, _, use_sf, why = rhs[0]
     sp = np.ascontiguousarray(np.stack([r[1] for r in rhs]))
     stages = np.empty((STAGE_ROWS[method], ny))
