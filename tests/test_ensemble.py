@@ -56,7 +56,7 @@ def test_specialised_cases_equal_their_specialised_single_runs():
 def test_initial_states_of_a_random_tree_with_free_joints(rng):
     """An ensemble of initial states of one random tree (free joints: quaternions kept of
     unit norm) equals its single runs."""
-    cm = random_tree(rng, 5).compile()
+    cm = random_tree(rng, 5).compile(solver="dense")
     n = 3
     q0 = np.tile(cm.q0, (n, 1))
     v0 = np.tile(cm.v0, (n, 1)) + rng.normal(scale=0.3, size=(n, cm.arrays.nv))

@@ -1,4 +1,6 @@
-"""The numba kernels against the plain-numpy reference path and against Lagrange's equations."""
+"""The numba kernels of the dense path (M assembled and factored) against the plain-numpy
+reference path and against Lagrange's equations; the articulated-body path has its own tests
+(tests/test_aba.py), so the trees here compile with ``solver="dense"`` at any size."""
 
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ def test_kernels_equal_reference_on_random_trees(seed):
     rng = np.random.default_rng(seed)
     n_bodies = 1 + seed  # 1 … 12 bodies
     model = random_tree(rng, n_bodies)
-    cm = model.compile()
+    cm = model.compile(solver="dense")
     ws = cm.new_workspace()
     for _ in range(3):
         q, v = random_state(rng, cm)
@@ -39,7 +41,7 @@ def test_velocity_terms_follow_lagrange(seed):
     alone — an independent check of the velocity-product accelerations γ."""
     rng = np.random.default_rng(100 + seed)
     model = random_tree(rng, 5, joints=("fixed", "revolute", "prismatic"), forces=False)
-    cm = model.compile()
+    cm = model.compile(solver="dense")
     ws = cm.new_workspace()
     q, v = random_state(rng, cm)
     B_lagrange = christoffel_velocity_terms(cm, q, v)
@@ -51,7 +53,7 @@ def test_velocity_terms_follow_lagrange(seed):
 
 def test_mass_matrix_symmetric_positive_definite(rng):
     model = random_tree(rng, 8)
-    cm = model.compile()
+    cm = model.compile(solver="dense")
     ws = cm.new_workspace()
     q, v = random_state(rng, cm)
     evaluate(cm, ws, 0.0, q, v, terms_only=True)
@@ -75,7 +77,7 @@ def test_composite_inertia_mass_matrix_equals_reference(n_bodies, seed):
     against the numpy reference and against the body-by-body sum (flags 0)."""
     rng = np.random.default_rng(200 + seed)
     model = random_tree(rng, n_bodies)
-    cm = model.compile()
+    cm = model.compile(solver="dense")
     a = cm.arrays
     gathered = _with_composite(cm, np.where(a.parent < 0, 2, 1))
     by_body = _with_composite(cm, np.zeros(a.nb))

@@ -61,7 +61,7 @@ def _reference_accelerations(model, cm, q, v, qdd_p):
 
 
 def _check_model(model, rng, states=3):
-    cm = model.compile()
+    cm = model.compile(solver="dense")
     assert scope_reason(cm) is None
     a = cm.arrays
     for _ in range(states):
@@ -90,7 +90,7 @@ def test_rhs_equals_generic_and_reference_on_random_trees(case):
     n_bodies, joints = TREES[case]
     rng = np.random.default_rng(300 + case)
     model = random_tree(rng, n_bodies, joints=joints)
-    cm = model.compile()
+    cm = model.compile(solver="dense")
     scalar = [cm.q_names[i] for i in cm.arrays.scal_q]
     if len(scalar) > 1:  # a prescribed coordinate, each law in turn
         model.prescribe(scalar[0], LAWS[case % len(LAWS)])
@@ -145,7 +145,7 @@ def test_simulate_specialised_equals_generic(method):
 def test_simulate_specialised_equals_generic_with_a_free_body():
     rng = np.random.default_rng(5)
     model = random_tree(rng, 2, joints=("free",))
-    _specialised_run(model.compile(), "dop853", rtol=1e-8, atol=1e-10)
+    _specialised_run(model.compile(solver="dense"), "dop853", rtol=1e-8, atol=1e-10)
 
 
 @numba.njit(mbs.USER_FORCE_SIGNATURE)
@@ -295,11 +295,11 @@ def test_reuse_gives_generates_numbers_on_random_trees(case):
     n_bodies, joints = TREES[case]
     rng = np.random.default_rng(700 + case)
     model = random_tree(rng, n_bodies, joints=joints)
-    cm = model.compile()
+    cm = model.compile(solver="dense")
     scalar = [cm.q_names[i] for i in cm.arrays.scal_q]
     if len(scalar) > 1:  # a prescribed coordinate, each law in turn
         model.prescribe(scalar[0], LAWS[case % len(LAWS)])
-        cm = model.compile()
+        cm = model.compile(solver="dense")
     _reuse_equals_generate(cm, _other_numbers(cm, rng))
 
 

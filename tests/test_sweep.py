@@ -244,16 +244,24 @@ def test_resume_after_partial_sweep(pool_run, grid, tmp_path, capfd):
 
 
 def test_resume_after_kill(pool_run, grid, tmp_path):
-    """Kill a running sweep (its process and its worker), leave a half-written line, resume."""
+    """Kill a running sweep, leave a half-written line, resume. A batch of the sweep's cases
+    takes milliseconds, faster than the kill can aim: in the killed process (in-process cases,
+    batches of two) each batch waits 0.2 s before it runs, so the kill lands part-way."""
     records_full, _ = pool_run
     by_id = {r["id"]: r for r in records_full}
     sub = {"tau": grid["tau"][::2], "e": grid["e"][::2]}  # 16 cases, all in the 64-case grid
     script = textwrap.dedent(f"""
-        from mbs.app.sweep import sweep
+        import time
+        import mbs.app.sweep as s
+        run_cases = s.run_cases
+        def slow_run_cases(*args):
+            time.sleep(0.2)
+            return run_cases(*args)
+        s.run_cases = slow_run_cases
         if __name__ == "__main__":
             grid = {{"tau": {sub["tau"].tolist()!r}, "e": {sub["e"].tolist()!r}}}
-            sweep("rotor_column", grid, t_end={T_END}, workers=1, out={str(tmp_path)!r},
-                  progress=False)
+            s.sweep("rotor_column", grid, t_end={T_END}, workers=0, out={str(tmp_path)!r},
+                    progress=False)
     """)
     (tmp_path / "run.py").write_text(script)
     proc = subprocess.Popen([sys.executable, str(tmp_path / "run.py")], start_new_session=True,
