@@ -9,7 +9,9 @@ Each figure comes from fresh interpreters (subprocesses), best of ``repeat``:
   process minus the second; *cold* with an empty numba cache (a temporary ``NUMBA_CACHE_DIR``),
   *warm* when that cache is filled (the job below uses the same cache);
 - the cold start of a whole job with a warm cache: start the interpreter, import, load the
-  model, compile, simulate the 20 s run-up (output every 10 ms) and write the result file.
+  model, compile, simulate the 20 s run-up (output every 10 ms) and write the result file;
+- the commands that only answer: ``mbs --help``, ``mbs models`` and ``mbs run --help``, each
+  a whole process (the ``mbs`` script beside this interpreter, else ``python -m mbs``).
 
     python -m benchmarks.bench_startup [--quick]
 """
@@ -18,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,6 +29,9 @@ import time
 from .common import machine, table
 
 TARGET_COLD_START = 3.0  # s
+TARGET_ANSWER = 0.5  # s, a command that parses its arguments and answers
+#: The commands timed as whole processes: they import neither numba nor scipy.
+ANSWERS = (("--help",), ("models",), ("run", "--help"))
 
 _IMPORT = ("import time; t0 = time.perf_counter()\n"
            "import mbs\n"
@@ -63,6 +69,20 @@ def _python(code: str, env: dict | None = None, args: tuple = ()) -> tuple[float
     return wall, float(out.stdout.strip().splitlines()[-1])
 
 
+def _mbs_command() -> list[str]:
+    """The ``mbs`` script installed beside this interpreter, else ``python -m mbs``."""
+    script = shutil.which("mbs", path=os.path.dirname(sys.executable))
+    return [script] if script else [sys.executable, "-m", "mbs"]
+
+
+def _answer(args: tuple) -> tuple[float, float]:
+    """Wall time [s] of the whole process of ``mbs *args`` (twice, for :func:`_best`)."""
+    t0 = time.perf_counter()
+    subprocess.run([*_mbs_command(), *args], check=True, capture_output=True)
+    wall = time.perf_counter() - t0
+    return wall, wall
+
+
 def _best(fn, repeat: int) -> tuple[float, float]:
     results = [fn() for _ in range(repeat)]
     return min(r[0] for r in results), min(r[1] for r in results)
@@ -84,6 +104,7 @@ def run(quick: bool = False, cold: bool = True, t_end: float = 20.0,
         job = _JOB.format(t_end=float(t_end))
         out["job_total"], out["job_inside"] = _best(lambda: _python(job, env, (work,)), repeat)
     out["t_end"] = t_end
+    out["answers"] = {" ".join(a): _best(lambda a=a: _answer(a), repeat)[0] for a in ANSWERS}
     return out
 
 
@@ -102,6 +123,10 @@ def rows(out: dict) -> list[dict]:
               "target": f"< {TARGET_COLD_START:g} s: "
                         f"{'reached' if out['job_total'] < TARGET_COLD_START else 'not reached'}"})
     r.append({"start-up": "of which after the interpreter started", "wall [s]": out["job_inside"]})
+    for command, wall in out.get("answers", {}).items():
+        r.append({"start-up": f"`mbs {command}`, whole process", "wall [s]": wall,
+                  "target": f"< {TARGET_ANSWER:g} s: "
+                            f"{'reached' if wall < TARGET_ANSWER else 'not reached'}"})
     return r
 
 
