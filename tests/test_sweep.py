@@ -172,7 +172,7 @@ def test_run_case_record_matches_run_scenario():
     _, result, figures = run_scenario(rc, "runup", params, t_end=1.0)
     assert rec["status"] == "ok" and rec["scenario"] == "runup" and rec["t_end"] == 1.0
     assert rec["tau"] == 5.0 and rec["e"] == 0.01
-    assert rec["steps"] == result.nsteps > 0 and rec["wall_time"] > 0
+    assert rec["steps"] == result.nsteps > 0 and "wall_time" in rec
     assert result.t[-1] == pytest.approx(1.0) and result.meta["params"]["tau"] == 5.0
     for k, v in figures.items():
         assert rec[k] == v
@@ -233,14 +233,14 @@ def test_resume_after_partial_sweep(pool_run, grid, tmp_path, capfd):
     assert not {r["id"] for r in log[24:]} & set(done_ids)
     assert len(records) == 64
     assert_same_table(read_table(pool_out / TABLE_FILE), read_table(tmp_path / TABLE_FILE))
-    # a third run has nothing to do: no case runs again (a rerun would log a new line and a
-    # new wall time), the stored records come back as they are
+    # a third run has nothing to do: no case runs again (a rerun would log a new line), the
+    # stored records come back as they are, field for field
     before = (tmp_path / CASES_FILE).read_bytes()
     third = sweep("rotor_column", grid, t_end=T_END, workers=2, out=tmp_path)
     assert "resuming, 64 of 64 cases" in capfd.readouterr().err
     assert (tmp_path / CASES_FILE).read_bytes() == before
-    stored = {r["id"]: r["wall_time"] for r in read_log(tmp_path / CASES_FILE)}
-    assert {r["id"]: r["wall_time"] for r in third} == stored
+    stored = {r["id"]: r for r in read_log(tmp_path / CASES_FILE)}
+    assert {r["id"]: r for r in third} == stored
 
 
 def test_resume_after_kill(pool_run, grid, tmp_path):

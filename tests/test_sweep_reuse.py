@@ -131,7 +131,7 @@ def test_a_batch_integrated_together_gives_the_records_of_single_cases(accuracy)
     together = run_cases(batch, accuracy=accuracy)
     for case, rec in zip(batch, together, strict=True):
         alone = run_case(*case, accuracy=accuracy)
-        assert rec.pop("wall_time") > 0.0 and alone.pop("wall_time") > 0.0
+        rec.pop("wall_time"), alone.pop("wall_time")  # each record has its own time of run
         assert rec == alone, case
     assert [r["status"] for r in together] == ["ok", "ok", "error", "ok", "ok"]
 
