@@ -22,8 +22,8 @@ import numpy as np
 
 from ..base.codes import FREE, OK, PRISMATIC, REVOLUTE, SINGULAR_MASS
 from ..base.jit import hot
-from ..base.spatial import quat_rotation_into
 from .kernels_forces import applied_forces
+from .kernels_kinematics import joint_rotation
 from .kernels_scratch import AB_AP, AB_F, AB_PA, S33_R
 
 
@@ -113,34 +113,6 @@ def _force_to_parent(ws, b, p, f):
 
 
 @hot(inline="always")
-def _joint_rotation(m, b, q, R):
-    """R (child → marker axes) of body b's joint at q: Rodrigues for a revolute joint, the
-    quaternion of a free one, else the identity."""
-    jt = m.jtype[b]
-    if jt == REVOLUTE:
-        ang = q[m.qadr[b]]
-        c = np.cos(ang)
-        s = np.sin(ang)
-        t = 1.0 - c
-        x, y, z = m.axis[b, 0], m.axis[b, 1], m.axis[b, 2]
-        R[0, 0] = c + x * x * t
-        R[0, 1] = x * y * t - z * s
-        R[0, 2] = x * z * t + y * s
-        R[1, 0] = y * x * t + z * s
-        R[1, 1] = c + y * y * t
-        R[1, 2] = y * z * t - x * s
-        R[2, 0] = z * x * t - y * s
-        R[2, 1] = z * y * t + x * s
-        R[2, 2] = c + z * z * t
-    elif jt == FREE:
-        quat_rotation_into(q, m.qadr[b] + 3, R)
-    else:
-        for i in range(3):
-            for j in range(3):
-                R[i, j] = 1.0 if i == j else 0.0
-
-
-@hot(inline="always")
 def _rt_times(m, ws, b, x0, x1, x2):
     """Rᵀ·x for the joint rotation R of body b, from E = Rᵀ·A_pmᵀ: Rᵀ·x = E·(A_pm·x)."""
     Am = m.mrot[b]
@@ -187,7 +159,7 @@ def tree_kinematics(m, ws, q, v):
         va = m.vadr[b]
         E = ws.Cp[b]
         Am = m.mrot[b]
-        _joint_rotation(m, b, q, R)
+        joint_rotation(m, b, q, R)
         d0 = 0.0
         d1 = 0.0
         d2 = 0.0

@@ -96,6 +96,34 @@ def _node_rates(m, p, node, v, s3):
 
 
 @hot(inline="always")
+def joint_rotation(m, b, q, R):
+    """R (child → marker axes) of body b's joint at q: Rodrigues for a revolute joint, the
+    quaternion of a free one, else the identity."""
+    jt = m.jtype[b]
+    if jt == REVOLUTE:
+        ang = q[m.qadr[b]]
+        c = np.cos(ang)
+        s = np.sin(ang)
+        t = 1.0 - c
+        x, y, z = m.axis[b, 0], m.axis[b, 1], m.axis[b, 2]
+        R[0, 0] = c + x * x * t
+        R[0, 1] = x * y * t - z * s
+        R[0, 2] = x * z * t + y * s
+        R[1, 0] = y * x * t + z * s
+        R[1, 1] = c + y * y * t
+        R[1, 2] = y * z * t - x * s
+        R[2, 0] = z * x * t - y * s
+        R[2, 1] = z * y * t + x * s
+        R[2, 2] = c + z * z * t
+    elif jt == FREE:
+        quat_rotation_into(q, m.qadr[b] + 3, R)
+    else:
+        for i in range(3):
+            for j in range(3):
+                R[i, j] = 1.0 if i == j else 0.0
+
+
+@hot(inline="always")
 def kinematics(m, ws, q, v):
     """Poses r_b, A_b, Jacobians J_b, velocity-product accelerations γ_b and velocities w_b.
 
@@ -130,37 +158,19 @@ def kinematics(m, ws, q, v):
             s3[S3_D, k] = 0.0
             s3[S3_D_RATE, k] = 0.0
             s3[S3_W_REL, k] = 0.0
+        joint_rotation(m, b, q, R)
         if jt == REVOLUTE:
-            ang = q[qa]
-            c = np.cos(ang)
-            s = np.sin(ang)
-            t = 1.0 - c
-            x, y, z = axis[b, 0], axis[b, 1], axis[b, 2]
-            R[0, 0] = c + x * x * t
-            R[0, 1] = x * y * t - z * s
-            R[0, 2] = x * z * t + y * s
-            R[1, 0] = y * x * t + z * s
-            R[1, 1] = c + y * y * t
-            R[1, 2] = y * z * t - x * s
-            R[2, 0] = z * x * t - y * s
-            R[2, 1] = z * y * t + x * s
-            R[2, 2] = c + z * z * t
             for k in range(3):
                 s3[S3_W_REL, k] = axis[b, k] * v[va]
         elif jt == FREE:
-            quat_rotation_into(q, qa + 3, R)
             for k in range(3):
                 s3[S3_D, k] = q[qa + k]
                 s3[S3_D_RATE, k] = v[va + k]
                 s3[S3_W_REL, k] = v[va + 3 + k]
-        else:
-            for i in range(3):
-                for j in range(3):
-                    R[i, j] = 1.0 if i == j else 0.0
-            if jt == PRISMATIC:
-                for k in range(3):
-                    s3[S3_D, k] = axis[b, k] * q[qa]
-                    s3[S3_D_RATE, k] = axis[b, k] * v[va]
+        elif jt == PRISMATIC:
+            for k in range(3):
+                s3[S3_D, k] = axis[b, k] * q[qa]
+                s3[S3_D_RATE, k] = axis[b, k] * v[va]
         # marker rotation Rm (marker → parent): A_pm, or on a flexible parent's node
         # exp(θ̃)·A_pm with θ = Ψ_k·η_p, the node at s_k + Φ_k·η_p (docs/formulation.md,
         # "Kinematics")
