@@ -28,8 +28,8 @@ DEFAULT_OPT = 1
 KERNEL_MODULES = (
     "base/jit.py", "base/signatures.py", "base/spatial.py", "core/entry.py", "core/kernels.py",
     "core/kernels_aba.py", "core/kernels_assembly.py", "core/kernels_composite.py",
-    "core/kernels_forces.py", "core/kernels_kinematics.py", "core/motion.py",
-    "core/specialise.py", "flex/kernels.py", "solve/batch.py", "solve/chunk.py",
+    "core/kernels_forces.py", "core/kernels_kinematics.py", "core/kernels_solve.py",
+    "core/motion.py", "core/specialise.py", "flex/kernels.py", "solve/batch.py", "solve/chunk.py",
     "solve/explicit.py", "solve/genalpha.py",
 )
 

@@ -11,7 +11,8 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
 - ``mass`` (nb,) [kg]; ``com`` (nb,3) mass centre in the body frame [m]; ``inertia_o`` (nb,3,3)
   inertia about the frame origin in body axes [kg·m²]
 - ``sup_ptr`` (nb+1,), ``sup_idx``: velocity indices that move body b are
-  ``sup_idx[sup_ptr[b]:sup_ptr[b+1]]`` (its ancestors' joints), sorted; ``own_ptr``,
+  ``sup_idx[sup_ptr[b]:sup_ptr[b+1]]`` (its ancestors' joints), sorted (a flexible body's own
+  modes, made after every other coordinate it depends on, are the last of them); ``own_ptr``,
   ``own_idx`` likewise its own (its joint's and its modes')
 - ``composite`` (nb,): 1 for a body whose subtree's mass matrix is gathered in composite
   inertias (``mbs.core.kernels._composite_mass_matrix``; every body below it hangs from its
@@ -45,6 +46,11 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
 - ``presc_slot`` (nv,): the position of each velocity coordinate in ``presc_v``, −1 when free
 - ``tree_solver``: how the accelerations are solved for (:data:`SOLVERS`); 1 = the
   articulated-body algorithm (``mbs.core.kernels_aba``), None = the dense path
+- the dense solve with condensed flexible bodies (``mbs.core.kernels_solve``): ``red_v`` the
+  free coordinates that are no condensed mode; ``cd_body`` the condensed bodies (leaves whose
+  modes are all free), ``cd_lptr`` into ``cd_linv`` their ``L_e⁻¹`` (``Me = L_e·L_eᵀ``, ne × ne
+  row-major), ``cd_sup_ptr`` into ``cd_sup`` the positions in ``red_v`` of the coordinates that
+  move them, ``cd_xptr`` each body's offset in the scratch ``Workspace.cd_x``
 """
 
 from __future__ import annotations
@@ -70,8 +76,15 @@ MAX_BODIES = 10_000
 #: The values of ``compile_model(..., solver=)``: ``"dense"`` assembles M, B, S and factors
 #: M_FF (Eq. 13); ``"aba"`` runs the articulated-body algorithm, O(N), rigid trees only;
 #: ``"auto"`` takes the ABA for a rigid model of at least :data:`ABA_MIN_NV` velocity
-#: coordinates, the dense path otherwise.
-SOLVERS = ("auto", "dense", "aba")
+#: coordinates, the dense path otherwise. On the dense path ``"auto"`` also condenses the
+#: modes of flexible leaves (:data:`CONDENSED`); ``"dense"`` factors all of M_FF as it is, the
+#: cross-check of both.
+SOLVERS = ("auto", "dense", "aba", "condensed")
+#: The dense path with the modal coordinates of every flexible body that is a leaf of the tree
+#: (nothing hangs from it) and has all its modes free eliminated first, with its modal mass
+#: factored at compile time (``mbs.core.kernels_solve``): the same accelerations, without the
+#: cubic cost of the modes in the factorization. ``"auto"`` takes it for flexible models.
+CONDENSED = "condensed"
 #: The fewest velocity coordinates for which ``solver="auto"`` takes the articulated-body
 #: algorithm. On the chain of ``python -m benchmarks.bench_chain`` the ABA costs 0.86, 0.84,
 #: 0.59 and 0.46 times the dense path at 2, 4, 8 and 16 links: from 8 on it saves 40 % or
@@ -151,6 +164,13 @@ class ModelArrays(NamedTuple):
     ld_com: np.ndarray
     armature: np.ndarray
     presc_slot: np.ndarray
+    red_v: np.ndarray
+    cd_body: np.ndarray
+    cd_lptr: np.ndarray
+    cd_linv: np.ndarray
+    cd_sup_ptr: np.ndarray
+    cd_sup: np.ndarray
+    cd_xptr: np.ndarray
     #: 1 when the model has flexible bodies, None when it has none: a type, so that the
     #: kernels of a rigid model are compiled without the flexible-body kernels
     #: (:func:`mbs.core.kernels_assembly.assemble`)
@@ -214,6 +234,8 @@ class Workspace(NamedTuple):
     ab_s6: np.ndarray  # (3,6) one body's vectors (rows named in kernels_scratch)
     ab_t66: np.ndarray  # (6,6) inertia-transform scratch
     ab_r66: np.ndarray  # (6,6) inertia-transform scratch
+    cd_x: np.ndarray  # (cd_xptr[-1],) rows X_e = L_e⁻¹·C_eᵀ of the condensed solve
+    cd_z: np.ndarray  # (nv,) z_e = L_e⁻¹·rhs_e at the condensed modes' indices
 
 
 def new_workspace(m: ModelArrays) -> Workspace:
@@ -236,7 +258,8 @@ def new_workspace(m: ModelArrays) -> Workspace:
         ab_a=np.zeros((nb + 1, 6)), ab_I=np.zeros((nb + 1, 6, 6)), ab_p=np.zeros((nb + 1, 6)),
         ab_U=np.zeros((nb + 1, 6)), ab_D=np.zeros(nb + 1), ab_u=np.zeros(nb + 1),
         ab_L=np.zeros((nb + 1, 6, 6)), ab_s6=np.zeros((3, 6)), ab_t66=np.zeros((6, 6)),
-        ab_r66=np.zeros((6, 6)),
+        ab_r66=np.zeros((6, 6)), cd_x=np.zeros(max(int(m.cd_xptr[-1]), 1)),
+        cd_z=np.zeros(nv),
     )
 
 
@@ -351,8 +374,10 @@ def compile_model(model, *, max_bodies: int | None = None, solver: str = "auto",
     More than ``max_bodies`` bodies (default :data:`MAX_BODIES`) raise ModelError before any
     array is made. ``solver`` (one of :data:`SOLVERS`) chooses how the accelerations are
     solved for: ``"aba"`` (the articulated-body algorithm, O(N); rigid models only),
-    ``"dense"`` (M_FF factored, Eq. 13) or ``"auto"`` (the ABA for a rigid model with at
-    least :data:`ABA_MIN_NV` velocity coordinates).
+    ``"dense"`` (M_FF factored, Eq. 13), ``"condensed"`` (M_FF factored after the modes of
+    flexible leaves are eliminated, :data:`CONDENSED`) or ``"auto"`` (the ABA for a rigid model
+    with at least :data:`ABA_MIN_NV` velocity coordinates, else ``"condensed"``, which is
+    ``"dense"`` for a model without flexible leaves).
 
     A moving base recorded on ``model`` (``mbs.excitation.ground.add_ground_motion``) is
     inserted here, between the world and what hangs from it (:func:`mbs.core.base_motion.mounted`);
@@ -569,6 +594,9 @@ def compile_model(model, *, max_bodies: int | None = None, solver: str = "auto",
                          f"flexible bodies {[n for n in order if bodies[n].flex is not None]} "
                          "need solver='dense' (or 'auto')")
     aba = solver == "aba" or (solver == "auto" and not flexible and nv >= ABA_MIN_NV)
+    condense = [i for i in range(nb) if solver in ("auto", CONDENSED) and body_ne[i] > 0
+                and i not in parent and not set(range(body_ev[i], body_ev[i] + body_ne[i]))
+                & set(presc["presc_v"].tolist())]
 
     arrays = ModelArrays(
         nb=nb, nq=nq, nv=nv, parent=parent, jtype=jtype, qadr=qadr, vadr=vadr,
@@ -597,6 +625,8 @@ def compile_model(model, *, max_bodies: int | None = None, solver: str = "auto",
         ne_max=int(body_ne.max()) if nb else 0,
         **_carried_loads(order, bodies, parent, parent_node, com),
         armature=armature, presc_slot=presc_slot,
+        **_condensed_solve(condense, presc["free_v"], sup_ptr, sup_idx, body_ne, body_ev,
+                           [bodies[order[i]].flex for i in condense]),
         flexible=1 if flexible else None,
         tree_solver=1 if aba else None,
     )
@@ -643,6 +673,40 @@ def recompile(previous: CompiledModel, model, *, max_bodies: int | None = None,
     masses, stiffnesses or drive levels (the compile-time check of the mass matrix already
     runs through the reused entry points)."""
     return compile_model(model, max_bodies=max_bodies, solver=solver, previous=previous)
+
+
+def _condensed_solve(condense: list[int], free_v: np.ndarray, sup_ptr: np.ndarray,
+                     sup_idx: np.ndarray, body_ne: np.ndarray, body_ev: np.ndarray,
+                     flex: list) -> dict[str, np.ndarray]:
+    """The arrays of the dense solve that eliminates the modes of the bodies ``condense``
+    first (``ModelArrays.red_v`` … ``cd_xptr``, :mod:`mbs.core.kernels_solve`): their modal
+    masses factored, ``Me = L·Lᵀ``, and ``L⁻¹`` stored. A body whose ``Me`` is not positive
+    definite is left in the full factorization, which reports the singular mass matrix."""
+    kept, linv = [], []
+    for b, fb in zip(condense, flex, strict=True):
+        try:
+            low = np.linalg.cholesky(fb.invariants.Me)
+        except np.linalg.LinAlgError:
+            continue
+        kept.append(b)
+        linv.append(np.linalg.solve(low, np.eye(body_ne[b])).ravel())
+    modes = {int(body_ev[b]) + p for b in kept for p in range(body_ne[b])}
+    red_v = np.array([i for i in free_v if int(i) not in modes], dtype=np.int64)
+    position = {int(i): a for a, i in enumerate(red_v)}
+    sup = [[position[int(i)] for i in sup_idx[sup_ptr[b]:sup_ptr[b + 1]] if int(i) in position]
+           for b in kept]
+    cd_sup_ptr = np.zeros(len(kept) + 1, dtype=np.int64)
+    cd_xptr = np.zeros(len(kept) + 1, dtype=np.int64)
+    for k, b in enumerate(kept):
+        cd_sup_ptr[k + 1] = cd_sup_ptr[k] + len(sup[k])
+        cd_xptr[k + 1] = cd_xptr[k] + len(sup[k]) * body_ne[b]
+    return {
+        "red_v": red_v, "cd_body": np.array(kept, dtype=np.int64),
+        "cd_lptr": np.concatenate([[0], np.cumsum([x.size for x in linv])]).astype(np.int64),
+        "cd_linv": np.concatenate(linv) if linv else np.zeros(0),
+        "cd_sup_ptr": cd_sup_ptr,
+        "cd_sup": np.array([a for s in sup for a in s], dtype=np.int64), "cd_xptr": cd_xptr,
+    }
 
 
 def _carried_loads(order: list[str], bodies: dict, parent: np.ndarray,
@@ -766,5 +830,5 @@ def _check_mass_matrix(cm: CompiledModel) -> None:
             )
 
 
-__all__ = ["ABA_MIN_NV", "SOLVERS", "CompiledModel", "ModelArrays", "Workspace", "array_layout",
-           "compile_model", "recompile"]
+__all__ = ["ABA_MIN_NV", "CONDENSED", "SOLVERS", "CompiledModel", "ModelArrays", "Workspace",
+           "array_layout", "compile_model", "recompile"]

@@ -30,6 +30,7 @@ from .kernels_aba import articulated_body_accelerations
 from .kernels_assembly import assemble
 from .kernels_forces import applied_forces
 from .kernels_kinematics import kinematics
+from .kernels_solve import solve_free
 from .motion import prescribed_motion
 
 __all__ = ["accelerations", "applied_forces", "assemble", "equation_terms", "kinematics",
@@ -44,40 +45,6 @@ def equation_terms(m, ws, q, v):
     kinematics(m, ws, q, v)
     applied_forces(m, ws, q, v)
     assemble(m, ws)
-
-
-@hot(inline="always")
-def _cholesky_solve_free(m, ws):
-    """Solve M_FF·q̈_F = rhs_F in place (rhs in ws.rhs at the free indices); False if M_FF is
-    not positive definite."""
-    fv = m.free_v
-    n = fv.size
-    L = ws.L
-    for i in range(n):
-        for j in range(i + 1):
-            s = ws.M[fv[i], fv[j]]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            if i == j:
-                if not s > 0.0:
-                    return False
-                L[i, i] = np.sqrt(s)
-            else:
-                L[i, j] = s / L[j, j]
-    y = ws.sn
-    for i in range(n):
-        s = ws.rhs[fv[i]]
-        for k in range(i):
-            s -= L[i, k] * y[k]
-        y[i] = s / L[i, i]
-    for i in range(n - 1, -1, -1):
-        s = y[i]
-        for k in range(i + 1, n):
-            s -= L[k, i] * y[k]
-        y[i] = s / L[i, i]
-    for i in range(n):
-        ws.qdd[fv[i]] = y[i]
-    return True
 
 
 #: What :func:`tree_accelerations` returns for a model on the dense path.
@@ -139,7 +106,7 @@ def accelerations(m, ws, t, y, user_force, user_motion):
                 j = m.presc_v[b]
                 s -= ws.M[i, j] * ws.qdd[j]
             ws.rhs[i] = s
-        if not _cholesky_solve_free(m, ws):
+        if not solve_free(m, ws):
             return SINGULAR_MASS
         # S_P = M_PF·q̈_F + M_PP·q̈_P + B_P − S_P,applied   (Eq. 13)
         for a in range(m.presc_v.size):

@@ -131,40 +131,43 @@ def _assemble_flexible(m, ws, b):
         for r in range(n6):
             for c in range(n6):
                 ws.Ic[b, r, c] = Mf[r, c]
+    # The body's own modes are the last ne of its supporting coordinates (ev … ev+ne−1, made
+    # after every other coordinate it depends on); J_f selects them, so their blocks of M are
+    # copies of M_f's and only the other supports go through J_b.
+    s1j = s1 - ne
+    if not gather:
+        for p in range(ne):  # M_ηη
+            for c in range(ne):
+                M[ev + p, ev + c] += Mf[6 + p, 6 + c]
     mj = ws.Fc  # the column M_f·J_f[:, i]
-    for a in range(s0, s1):
+    for a in range(s0, s1j):
         i = sup_idx[a]
         if not gather:
-            if ev <= i < ev + ne:  # an own mode: J_b[:, i] = 0, J_f[:, i] selects it
-                for r in range(n6):
-                    mj[r] = Mf[r, 6 + i - ev]
-            else:
-                j0, j1, j2 = J[b, 0, i], J[b, 1, i], J[b, 2, i]
-                j3, j4, j5 = J[b, 3, i], J[b, 4, i], J[b, 5, i]
-                for r in range(n6):
-                    mj[r] = (Mf[r, 0] * j0 + Mf[r, 1] * j1 + Mf[r, 2] * j2 + Mf[r, 3] * j3
-                             + Mf[r, 4] * j4 + Mf[r, 5] * j5)
+            j0, j1, j2 = J[b, 0, i], J[b, 1, i], J[b, 2, i]
+            j3, j4, j5 = J[b, 3, i], J[b, 4, i], J[b, 5, i]
+            for r in range(n6):
+                mj[r] = (Mf[r, 0] * j0 + Mf[r, 1] * j1 + Mf[r, 2] * j2 + Mf[r, 3] * j3
+                         + Mf[r, 4] * j4 + Mf[r, 5] * j5)
             for bb in range(s0, a + 1):
                 j = sup_idx[bb]
-                if ev <= j < ev + ne:
-                    acc = mj[6 + j - ev]
-                else:
-                    acc = (J[b, 0, j] * mj[0] + J[b, 1, j] * mj[1] + J[b, 2, j] * mj[2]
-                           + J[b, 3, j] * mj[3] + J[b, 4, j] * mj[4] + J[b, 5, j] * mj[5])
+                acc = (J[b, 0, j] * mj[0] + J[b, 1, j] * mj[1] + J[b, 2, j] * mj[2]
+                       + J[b, 3, j] * mj[3] + J[b, 4, j] * mj[4] + J[b, 5, j] * mj[5])
                 M[j, i] += acc
                 if j != i:
                     M[i, j] += acc
+            for p in range(ne):  # M_ηi and M_iη
+                M[ev + p, i] += mj[6 + p]
+                M[i, ev + p] += mj[6 + p]
         accb = 0.0
         accs = 0.0
-        if ev <= i < ev + ne:
-            accb = gf[6 + i - ev]
-            accs = ff[6 + i - ev]
-        else:
-            for r in range(6):
-                accb += J[b, r, i] * gf[r]
-                accs += J[b, r, i] * ff[r]
+        for r in range(6):
+            accb += J[b, r, i] * gf[r]
+            accs += J[b, r, i] * ff[r]
         ws.B[i] += accb
         ws.S[i] += accs
+    for p in range(ne):
+        ws.B[ev + p] += gf[6 + p]
+        ws.S[ev + p] += ff[6 + p]
 
 
 def _flexible_body(m, ws, b):

@@ -1,0 +1,113 @@
+"""Numba kernel of the dense solve of Eq. 13 for the free accelerations: M_FF·q̈_F = rhs_F.
+
+M_FF is factored by Cholesky, after the modal coordinates of *condensed* flexible bodies have
+been eliminated (``ModelArrays.cd_body``; chosen by :func:`mbs.core.compiled.compile_model`).
+Such a body is a leaf of the tree (nothing hangs from it) whose modes are all free, so that
+its block of M_FF is its constant modal mass ``Me`` and no other body's modes couple to it:
+
+    M_FF = [[D, Cᵀ], [C, A]],  D = blockdiag(Me_e),  C = M[reduced, modes],
+
+with the *reduced* coordinates ``red_v`` (the free ones that are no condensed mode). With
+``Me_e = L_e·L_eᵀ`` factored once at compile time and ``L_e⁻¹`` stored (``cd_linv``), the
+block elimination (Schur complement; Golub & Van Loan §4.2, the same arithmetic as a Cholesky
+factorization that takes the modes first) is, per body e with ``X_e = L_e⁻¹·C_eᵀ`` (one row of
+``ne`` per supporting reduced coordinate, ``cd_sup``) and ``z_e = L_e⁻¹·rhs_e``:
+
+    (A − Σ_e X_eᵀX_e)·q̈_R = rhs_R − Σ_e X_eᵀ·z_e,     q̈_e = L_e⁻ᵀ·(z_e − X_e·q̈_R).
+
+Its cost is ``ne²/2`` per supporting coordinate and mode block instead of the ``(nR + ne)³/6``
+of a factorization that includes the modes: for a free-floating body of 32 modes, about 5 300
+multiply–adds against 10 600, in dot products over contiguous rows that the compiler
+vectorizes (reassociation allowed, as in :mod:`mbs.flex.kernels`). Without condensed bodies it
+is the Cholesky solve of M_FF over the free coordinates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..base.jit import hot
+
+#: Floating-point freedom of the dot products (results differ from sequential sums by
+#: round-off; no assumption on NaN or infinity, so that a non-finite M still fails).
+_FAST = {"reassoc", "contract"}
+
+
+@hot(inline="always")
+def _dot(x, y, n):
+    acc = 0.0
+    for k in range(n):
+        acc += x[k] * y[k]
+    return acc
+
+
+@hot(fastmath=_FAST)
+def solve_free(m, ws):
+    """q̈_F into ``ws.qdd`` from M_FF·q̈_F = rhs_F (rhs in ``ws.rhs`` at the free indices, M in
+    ``ws.M``); False if M_FF is not positive definite. Scratch: ``ws.L`` (the factor of the
+    reduced block), ``ws.sn``, ``ws.cd_x`` (the rows of X_e), ``ws.cd_z`` (z_e at the modes'
+    indices)."""
+    red = m.red_v
+    n = red.size
+    L, M, rhs, y, X, z = ws.L, ws.M, ws.rhs, ws.sn, ws.cd_x, ws.cd_z
+    for a in range(n):
+        ia = red[a]
+        y[a] = rhs[ia]
+        for c in range(a + 1):
+            L[a, c] = M[ia, red[c]]
+    for k in range(m.cd_body.size):  # eliminate the modes of the condensed bodies
+        b = m.cd_body[k]
+        ne = m.body_ne[b]
+        ev = m.body_ev[b]
+        Li = m.cd_linv[m.cd_lptr[k]:m.cd_lptr[k + 1]]
+        for p in range(ne):  # z_e = L_e⁻¹·rhs_e
+            z[ev + p] = _dot(Li[p * ne:], rhs[ev:], p + 1)
+        ze = z[ev:ev + ne]
+        x0 = m.cd_xptr[k]
+        s0 = m.cd_sup_ptr[k]
+        for s in range(s0, m.cd_sup_ptr[k + 1]):
+            a = m.cd_sup[s]
+            Mi = M[red[a], ev:ev + ne]  # C_e row = M[i, modes] (M symmetric)
+            row = X[x0 + (s - s0) * ne:x0 + (s - s0 + 1) * ne]
+            for p in range(ne):  # X_e row = L_e⁻¹·C_e row
+                row[p] = _dot(Li[p * ne:], Mi, p + 1)
+            y[a] -= _dot(row, ze, ne)
+            for s2 in range(s0, s + 1):  # the Schur complement: A − X_eᵀX_e (cd_sup ascending)
+                L[a, m.cd_sup[s2]] -= _dot(row, X[x0 + (s2 - s0) * ne:], ne)
+    for i in range(n):  # Cholesky of the reduced block, in place
+        for j in range(i + 1):
+            s = L[i, j] - _dot(L[i], L[j], j)
+            if i == j:
+                if not s > 0.0:
+                    return False
+                L[i, i] = np.sqrt(s)
+            else:
+                L[i, j] = s / L[j, j]
+    for i in range(n):
+        y[i] = (y[i] - _dot(L[i], y, i)) / L[i, i]
+    for i in range(n - 1, -1, -1):
+        s = y[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * y[k]
+        y[i] = s / L[i, i]
+    for a in range(n):
+        ws.qdd[red[a]] = y[a]
+    for k in range(m.cd_body.size):  # back to the modes: q̈_e = L_e⁻ᵀ·(z_e − X_e·q̈_R)
+        b = m.cd_body[k]
+        ne = m.body_ne[b]
+        ev = m.body_ev[b]
+        Li = m.cd_linv[m.cd_lptr[k]:m.cd_lptr[k + 1]]
+        x0 = m.cd_xptr[k]
+        s0 = m.cd_sup_ptr[k]
+        for s in range(s0, m.cd_sup_ptr[k + 1]):
+            qa = y[m.cd_sup[s]]
+            row = X[x0 + (s - s0) * ne:]
+            for p in range(ne):
+                z[ev + p] -= row[p] * qa
+        for c in range(ne):
+            ws.qdd[ev + c] = 0.0
+        for p in range(ne):
+            zp = z[ev + p]
+            for c in range(p + 1):
+                ws.qdd[ev + c] += Li[p * ne + c] * zp
+    return True
