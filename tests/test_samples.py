@@ -135,3 +135,27 @@ def test_run_takes_tolerances_method_and_viewer_rate(tmp_path, capsys):
     assert f"else {RTOL:g}" in text and f"else {ATOL:g}" in text and "--fps" in text
     assert cli.main(["run", "rotor_column", "--fps", "0", "--out", str(tmp_path / "x")]) == 2
     assert cli.main(["run", "rotor_column", "--atol", "0", "--out", str(tmp_path / "y")]) == 2
+
+
+def test_runs_one_after_another_share_a_workspace_and_not_their_numbers(rotor_on_shaking_base):
+    """A run takes the workspace the last one gave back; what it computes does not depend on
+    the run before it (another initial state, another method), nor on a fresh workspace."""
+    cm = rotor_on_shaking_base
+
+    def run(method="dop853", q0=None):
+        return mbs.simulate(cm, 2.0, method=method, dt_out=0.05, q0=q0, progress=False)
+
+    first = run()
+    ws = cm.borrow_workspace()
+    cm.return_workspace(ws)
+    other_q0 = cm.q0.copy()
+    other_q0[0] = 0.01
+    run("rk4", q0=other_q0)
+    run("genalpha", q0=other_q0)
+    again = run()
+    assert cm.borrow_workspace() is ws  # the same arrays served every run
+    cm._spare_workspaces.clear()
+    fresh = run()  # on a new workspace
+    for r in (again, fresh):
+        assert np.array_equal(r.q, first.q) and np.array_equal(r.qdd, first.qdd)
+        assert np.array_equal(r.reactions, first.reactions)

@@ -296,6 +296,7 @@ class CompiledModel:
         self._kernels: dict = {}
         self._user_pointers = None
         self._specialised = None  # its specialised right-hand side (mbs.core.specialise)
+        self._spare_workspaces: list[Workspace] = []  # for runs, one after another
         for a in arrays:
             if isinstance(a, np.ndarray):
                 a.flags.writeable = False
@@ -317,8 +318,25 @@ class CompiledModel:
     def new_workspace(self) -> Workspace:
         return new_workspace(self.arrays)
 
+    def borrow_workspace(self) -> Workspace:
+        """A workspace for one run: the one a finished run gave back
+        (:meth:`return_workspace`), else a new one. The kernels write every entry they read
+        in each evaluation (and a model's zero entries are those of its structure, the same
+        in every run), so a run's numbers do not depend on which it gets; runs at the same
+        time (threads, a run inside another's callback) each get their own."""
+        try:
+            return self._spare_workspaces.pop()  # atomic: no two runs take the same one
+        except IndexError:
+            return new_workspace(self.arrays)
+
+    def return_workspace(self, ws: Workspace) -> None:
+        """Give back the workspace of a finished run, for the next one (one is kept)."""
+        if not self._spare_workspaces:
+            self._spare_workspaces.append(ws)
+
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
+        state["_spare_workspaces"] = []
         state["_kernels"] = {}  # compiled entry points and function addresses: this process only
         state["_user_pointers"] = None
         state["_specialised"] = None

@@ -175,7 +175,9 @@ def output_intervals(who: str, span: float, dt_out: float, max_samples: int) -> 
 def chunk_bounds(nt: int, chunks: int) -> np.ndarray:
     """The sample indices at which the ``chunks`` chunks of a run of ``nt`` samples start
     (the last: nt); a chunk's integration ends exactly on its last sample."""
-    return np.unique(np.linspace(1, nt, min(chunks, nt - 1) + 1).astype(np.int64))
+    if nt - 1 <= chunks:  # a chunk per sample: what linspace gives, without its cost
+        return np.arange(1, nt + 1, dtype=np.int64)
+    return np.unique(np.linspace(1, nt, chunks + 1).astype(np.int64))
 
 
 def make_result(cm: CompiledModel, method: str, rtol: float, atol: float, t: np.ndarray,
@@ -346,7 +348,7 @@ def simulate(
     t_grid = t0 + span * np.arange(n_out + 1) / n_out
     y = initial_state_vector(cm, q0, v0)
     a = cm.arrays
-    ws = cm.new_workspace()
+    ws = cm.borrow_workspace()
     uf, um = user_functions(cm)
     sf, sp, use_sf, why = _specialised(cm, method, specialise)
     ny = y.size
@@ -458,7 +460,9 @@ def simulate(
                                                    atol, max_step, out_y)
         info[I_NFEV] = nfev
     prog.close()
-    return result(filled, status, message)
+    out = result(filled, status, message)
+    cm.return_workspace(ws)
+    return out
 
 
 _GENERIC = {}  # the placeholder function pointer and numbers of the generic path
