@@ -26,7 +26,8 @@ DEFAULT_OPT = 1
 #: these only, so that ``import mbs`` stays quick. ``tests/test_kernel_cache.py`` checks that
 #: the list names every module that imports numba or decorates with ``hot``, and no other.
 KERNEL_MODULES = (
-    "base/jit.py", "base/signatures.py", "base/spatial.py", "core/entry.py", "core/kernels.py",
+    "base/jit.py", "base/signatures.py", "base/spatial.py", "base/views.py", "core/entry.py",
+    "core/kernels.py",
     "core/kernels_aba.py", "core/kernels_assembly.py", "core/kernels_composite.py",
     "core/kernels_forces.py", "core/kernels_kinematics.py", "core/kernels_solve.py",
     "core/motion.py", "core/specialise.py", "flex/kernels.py", "solve/batch.py", "solve/chunk.py",

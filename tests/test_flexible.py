@@ -153,9 +153,10 @@ def test_packed_layout(rng):
     assert total == layout["size"][0] == body.packed.size
     inv = body.invariants
     assert inv._fields == INVARIANT_FIELDS
-    assert np.shares_memory(inv.P2, body.packed)
+    assert np.shares_memory(inv.P2s, body.packed)
     assert inv.mass[0] == pytest.approx(body.masses.sum(), rel=1e-15)
-    # X[:, i, j] = Σ m Φ_i × Φ_j and P2[:, :, i, j] = Σ m Φ_i Φ_jᵀ, written node by node
+    # X[:, i, j] = Σ m Φ_i × Φ_j and P2[:, :, i, j] = Σ m Φ_i Φ_jᵀ (its symmetric half stored as
+    # P2s), written node by node
     X = np.zeros((3, 3, 3))
     P2 = np.zeros((3, 3, 3, 3))
     for k in range(body.n_nodes):
@@ -164,7 +165,12 @@ def test_packed_layout(rng):
                 X[:, i, j] += body.masses[k] * np.cross(body.phi[k, :, i], body.phi[k, :, j])
                 P2[:, :, i, j] += body.masses[k] * np.outer(body.phi[k, :, i], body.phi[k, :, j])
     assert rel_err(inv.X, X) < RTOL
-    assert rel_err(inv.P2, P2) < RTOL
+    pairs = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+    assert rel_err(inv.P2s, np.array([0.5 * (P2[a, b] + P2[b, a]) for a, b in pairs])) < RTOL
+    np.testing.assert_array_equal(inv.P2s, inv.P2s.transpose(0, 2, 1))  # symmetric in i, j
+    # the other half of P2 is X: ½(P2[a, b] − P2[b, a]) = ½ ε_abc X[c]
+    assert rel_err(P2[1, 2] - P2[2, 1], inv.X[0]) < RTOL
+    assert rel_err(P2[2, 0] - P2[0, 2], inv.X[1]) < RTOL
     np.testing.assert_array_equal(inv.X, -inv.X.transpose(0, 2, 1))  # exactly antisymmetric
     assert not body.packed.flags.writeable
 

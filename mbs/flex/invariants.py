@@ -35,6 +35,18 @@ def _antisymmetric(X: NDArray) -> NDArray:
     return 0.5 * (X - X.transpose(0, 2, 1))
 
 
+#: The index pairs (a, b) of the six rows of ``P2s``, in storage order (mbs.flex.kernels).
+SYMMETRIC_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
+def _symmetric_pairs(P2: NDArray) -> NDArray:
+    """``P2s`` (6, ne, ne): ``½(P2[a, b] + P2[b, a])`` for the pairs :data:`SYMMETRIC_PAIRS`
+    of ``P2`` (3, 3, ne, ne), made exactly symmetric in ``i, j`` (which it is in exact
+    arithmetic)."""
+    half = np.array([0.5 * (P2[a, b] + P2[b, a]) for a, b in SYMMETRIC_PAIRS])
+    return 0.5 * (half + half.transpose(0, 2, 1))
+
+
 def compute_invariants(masses: NDArray, positions: NDArray, inertias: NDArray, phi: NDArray,
                         psi: NDArray) -> dict[str, NDArray]:
     """The inertia shape integrals (:mod:`mbs.flex.kernels`), vectorized over the nodes."""
@@ -49,7 +61,7 @@ def compute_invariants(masses: NDArray, positions: NDArray, inertias: NDArray, p
         "X": _antisymmetric(np.einsum("k,abc,kbi,kcj->aij", m, _EPS, phi, phi)),
         "P0": np.einsum("k,ka,kb->ab", m, s, s),
         "P1": np.einsum("k,ka,kbi->iab", m, s, phi),
-        "P2": np.einsum("k,kai,kbj->abij", m, phi, phi),
+        "P2s": _symmetric_pairs(np.einsum("k,kai,kbj->abij", m, phi, phi)),
         "Jr": inertias.sum(axis=0),
         "JPsi": np.einsum("kab,kbj->aj", inertias, psi),
         "Me": 0.5 * (Me + Me.T),

@@ -36,7 +36,9 @@ Ct          (3, ne)           ``Σ m_k s̃_k Φ_k`` (columns ``Σ m s × Φ_i``)
 X           (3, ne, ne)       ``X[:, i, j] = Σ m_k Φ_k,i × Φ_k,j`` (``Σ m Φ̃_i Φ_j``)  kg·m²/η²
 P0          (3, 3)            ``Σ m_k s_k s_kᵀ``                                     kg·m²
 P1          (ne, 3, 3)        ``P1_i = Σ m_k s_k Φ_k,iᵀ``                            kg·m²/η
-P2          (3, 3, ne, ne)    ``P2[:, :, i, j] = Σ m_k Φ_k,i Φ_k,jᵀ``                kg·m²/η²
+P2s         (6, ne, ne)       the symmetric half of ``P2[:, :, i, j] = Σ m_k Φ_k,i    kg·m²/η²
+                              Φ_k,jᵀ``, ``½(P2[a, b] + P2[b, a])`` for ``ab`` = 00,
+                              11, 22, 01, 02, 12 (each symmetric in ``i, j``)
 Jr          (3, 3)            ``Σ J_k`` (rotary inertias)                            kg·m²
 JPsi        (3, ne)           ``Σ J_k Ψ_k``                                          kg·m²/η
 Me          (ne, ne)          modal mass ``Σ m_k Φ_kᵀΦ_k + Ψ_kᵀ J_k Ψ_k``            kg·m²/η²
@@ -51,9 +53,10 @@ Kw          (15,)             weights of the 15 stiffening tensors in the force 
 
 (``η`` carries the unit its mode shapes give it: with mass-normalized modes ``Me = I`` and η is
 in √kg·m.) ``X_ij`` and ``P2_ij`` are ``X[:, i, j]`` and ``P2[:, :, i, j]``; ``X`` is stored
-exactly antisymmetric in ``i, j`` (``X_ji = −X_ij``). The engine's compiled kernels hold these
-kernels compiled in, and numba's cache does not see a change in this module: a change of the
-layout needs a fresh cache (``NUMBA_CACHE_DIR``).
+exactly antisymmetric in ``i, j`` (``X_ji = −X_ij``). ``P2`` itself is not stored: its
+antisymmetric half in ``a, b`` is ``X``, ``½(P2[a, b] − P2[b, a]) = ½ ε_abc X[c]``. The
+engine's compiled kernels hold these kernels compiled in; numba's own cache would not see a
+change of this module, the engine's cache directory does (``mbs/_kernel_cache.py``).
 
 Cost per call
 -------------
@@ -61,16 +64,21 @@ The ``O(ne²)`` work of a call is a set of products of ``ne × ne`` matrices wit
 each one pass over contiguous rows (the modal index contracted with the state is the last
 index of every field it touches):
 
-- ``T_i[a, b] = P1_i[b, a] + Σ_j P2[a, b, i, j]·η_j``: nine matrix–vector products, the nine
-  rows ``i`` in one pass over ``j``, from which ``P``, ``Q`` and ``h_η`` follow in ``O(ne)``
-  each (``h_η,i`` needs only ``Σ_ab W_ab T_i[a, b]``, ``W = ωωᵀ − |ω|² I``);
+- the symmetric half of ``T_i[a, b] = P1_i[b, a] + Σ_j P2[a, b, i, j]·η_j``: six
+  matrix–vector products with ``P2s``, the six rows ``i`` in one pass over ``j``, from which
+  ``P`` and ``h_η`` follow in ``O(ne)`` each (the quadratic form ``ηᵀ·P2[a, b]·η`` and
+  ``h_η,i = Σ_ab W_ab T_i[a, b]``, ``W = ωωᵀ − |ω|² I`` symmetric, see only that half), and
+  ``Q`` but for its antisymmetric part, ``½ ε_abc Σ_ij η̇_i η_j X[c, i, j]``;
 - ``M_ωη[a, j] = Ct[a, j] + JPsi[a, j] − Σ_i X[a, j, i]·η_i`` and the Coriolis part of ``h_η``,
-  ``−2 Σ_a ω_a Σ_i X[a, j, i]·η̇_i`` (antisymmetry of ``X``): six;
+  ``−2 Σ_a ω_a Σ_i X[a, j, i]·η̇_i`` (antisymmetry of ``X``): six, in one pass over ``X``,
+  which also gives the ``Σ_ij η̇_i η_j X[c, i, j]`` of ``Q``;
 - ``K_e·η``, ``D_e·η̇``: two; ``K_g·η = Σ_t Kw[t]·c_t·(K_t·η)``: one per stiffening tensor of
   non-zero weight (three for a straight beam along body ``x``, of the 15).
 
-That is ``(9 + 6 + 2)·ne²`` multiply–adds, and ``ne²`` more per stiffening tensor of non-zero
-weight: about ``(17 + 3)·ne²`` for a beam. These kernels are compiled with reassociation allowed
+That is ``(6 + 6 + 2)·ne²`` multiply–adds over ``(6 + 3 + 2)·ne²`` stored numbers, and
+``ne²`` more per stiffening tensor of non-zero weight: about ``(14 + 3)·ne²`` for a beam.
+(With the full ``P2``, nine products, and two passes over ``X``, a call took 3.1 µs at 32
+modes against 2.1 µs.) These kernels are compiled with reassociation allowed
 (``fastmath={"reassoc", "contract"}``, no assumption on NaN or infinity), so that the compiler
 vectorizes the products; their results differ from the sums in sequential order by round-off.
 
@@ -84,7 +92,8 @@ size ``6 + ne`` (rows ``[Ṙ; ω; η̇]``). The ones on the engine's hot path
 :func:`add_stiffening_force`) allocate nothing (``mbs.base.jit.hot``): they take a scratch vector
 ``work`` of at least :data:`WORK_SIZE` entries.
 
-- :func:`flexible_body_terms` — ``M_b`` and ``h_b`` in one pass;
+- :func:`flexible_body_terms` — ``M_b`` and ``h_b`` in one pass; :func:`add_modal_mass` — its
+  constant block ``Me`` into an engine's M;
   :func:`flexible_mass_matrix`, :func:`flexible_quadratic_velocity` — one of them.
 - :func:`add_gravity_force` — ``Σ L_kᵀ m_k g``; :func:`add_elastic_force` — ``−K_e η − D_e η̇``.
 - :func:`stiffening_matrix` — ``K_g(a0, ω̇, ω)``; :func:`add_stiffening_force` — ``−K_g η``;
@@ -103,6 +112,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from ..base.jit import hot
+from ..base.views import flat_view
 
 __all__ = [
     "INVARIANT_FIELDS",
@@ -110,6 +120,7 @@ __all__ = [
     "Invariants",
     "add_elastic_force",
     "add_gravity_force",
+    "add_modal_mass",
     "add_node_force",
     "add_stiffening_force",
     "flexible_body_terms",
@@ -123,12 +134,12 @@ __all__ = [
 ]
 
 #: Names of the packed invariant fields, in storage order (see the module docstring).
-INVARIANT_FIELDS = ("mass", "c0", "C1", "Ct", "X", "P0", "P1", "P2", "Jr", "JPsi", "Me", "Ke",
+INVARIANT_FIELDS = ("mass", "c0", "C1", "Ct", "X", "P0", "P1", "P2s", "Jr", "JPsi", "Me", "Ke",
                     "De", "Ka", "Kalpha", "Komega", "Kw")
 
 
 def _field_shapes(ne: int) -> tuple[tuple[int, ...], ...]:
-    return ((1,), (3,), (3, ne), (3, ne), (3, ne, ne), (3, 3), (ne, 3, 3), (3, 3, ne, ne),
+    return ((1,), (3,), (3, ne), (3, ne), (3, ne, ne), (3, 3), (ne, 3, 3), (6, ne, ne),
             (3, 3), (3, ne), (ne, ne), (ne, ne), (ne, ne), (3, ne, ne), (3, ne, ne),
             (3, 3, ne, ne), (15,))
 
@@ -150,7 +161,7 @@ def _offsets(ne):
     o5 = o4 + 3 * n2
     o6 = o5 + 9
     o7 = o6 + 9 * ne
-    o8 = o7 + 9 * n2
+    o8 = o7 + 6 * n2
     o9 = o8 + 9
     o10 = o9 + 3 * ne
     o11 = o10 + n2
@@ -183,7 +194,7 @@ class Invariants(NamedTuple):
     X: NDArray
     P0: NDArray
     P1: NDArray
-    P2: NDArray
+    P2s: NDArray
     Jr: NDArray
     JPsi: NDArray
     Me: NDArray
@@ -211,18 +222,17 @@ def unpack_invariants(packed: NDArray, ne: int) -> Invariants:
 @hot(inline="always")
 def _views(inv, ne):
     o = _offsets(ne)
-    n2 = ne * ne
     c0 = inv[o[1]:o[1] + 3]
-    C1 = inv[o[2]:o[2] + 3 * ne].reshape((3, ne))
-    Ct = inv[o[3]:o[3] + 3 * ne].reshape((3, ne))
-    X = inv[o[4]:o[4] + 3 * n2].reshape((3, ne, ne))
-    P0 = inv[o[5]:o[5] + 9].reshape((3, 3))
-    P1 = inv[o[6]:o[6] + 9 * ne].reshape((ne, 3, 3))
-    P2 = inv[o[7]:o[7] + 9 * n2].reshape((3, 3, ne, ne))
-    Jr = inv[o[8]:o[8] + 9].reshape((3, 3))
-    JPsi = inv[o[9]:o[9] + 3 * ne].reshape((3, ne))
-    Me = inv[o[10]:o[10] + n2].reshape((ne, ne))
-    return inv[0], c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me
+    C1 = flat_view(inv, o[2], (3, ne))
+    Ct = flat_view(inv, o[3], (3, ne))
+    X = flat_view(inv, o[4], (3, ne, ne))
+    P0 = flat_view(inv, o[5], (3, 3))
+    P1 = flat_view(inv, o[6], (ne, 3, 3))
+    P2s = flat_view(inv, o[7], (6, ne, ne))
+    Jr = flat_view(inv, o[8], (3, 3))
+    JPsi = flat_view(inv, o[9], (3, ne))
+    Me = flat_view(inv, o[10], (ne, ne))
+    return inv[0], c0, C1, Ct, X, P0, P1, P2s, Jr, JPsi, Me
 
 
 @hot(inline="always")
@@ -243,26 +253,29 @@ def _cross_into(a, b, out):
 
 @hot(fastmath=_FAST)
 def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=True,
-                        want_h=True):
+                        want_h=True, want_modal=True):
     """``M_b(η)`` into ``Mb`` ((6+ne)²) and ``h_b(w, η)`` into ``hb`` (6+ne) from the packed
     invariants (:mod:`mbs.flex.flexible`, closed forms in the module docstring); ``O(ne²)`` per
     call: 15 matrix–vector products ("Cost per call" in the module docstring).
 
     Rows and columns ``[Ṙ (world); ω (body axes); η̇]``. ``want_mass`` / ``want_h`` skip the
-    writing of either output (the skipped one is left untouched). ``work``: scratch of
+    writing of either output (the skipped one is left untouched); ``want_modal`` False leaves
+    out the constant block ``M_ηη = Me`` of ``Mb`` (an engine that adds it itself,
+    :func:`add_modal_mass`). ``work``: scratch of
     :data:`WORK_SIZE` entries.
     """
-    mass, c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me = _views(inv, ne)
+    mass, c0, C1, Ct, X, P0, P1, P2s, Jr, JPsi, Me = _views(inv, ne)
     # S = c0 + C1·η;  T_i = P1_iᵀ + Σ_j η_j P2_ij;  P = P0 + Σ_i η_i (P1_i + T_i);  Q = Σ η̇_i T_i
     S = work[0:3]
-    P = work[3:12].reshape((3, 3))
-    Q = work[12:21].reshape((3, 3))
-    W = work[21:30].reshape((3, 3))  # ωωᵀ − |ω|² I: h_η,i = ωᵀ T_i ω − |ω|² tr T_i + …
-    Ti = work[30:39].reshape((3, 3))  # Σ_j P2_ij η_j
+    P = flat_view(work, 3, (3, 3))
+    Q = flat_view(work, 12, (3, 3))
+    W = flat_view(work, 21, (3, 3))  # ωωᵀ − |ω|² I: h_η,i = ωᵀ T_i ω − |ω|² tr T_i + …
+    Ti = flat_view(work, 30, (3, 3))  # Σ_j P2_ij η_j
     v = work[39:42]  # C1·η̇
     t1 = work[42:45]
     t2 = work[45:48]
-    y = work[30:33]  # in the place of Ti, free after the pass over P2
+    y = work[30:33]  # in the place of Ti, free after the pass over P2s
+    d = work[33:36]  # d_c = Σ_ij η̇_i η_j X[c, i, j], in the place of Ti too
     om2 = omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2]
     for a in range(3):
         S[a] = c0[a] + _dot(C1[a], eta, ne)
@@ -273,25 +286,22 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
             P[a, b] = P0[a, b]
             Q[a, b] = 0.0
     for i in range(ne):
-        # T_i[a, b] = P1_i[b, a] + Σ_j P2[a, b, i, j]·η_j: the nine rows i in one pass over j
-        r00, r01, r02 = P2[0, 0, i], P2[0, 1, i], P2[0, 2, i]
-        r10, r11, r12 = P2[1, 0, i], P2[1, 1, i], P2[1, 2, i]
-        r20, r21, r22 = P2[2, 0, i], P2[2, 1, i], P2[2, 2, i]
-        s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
+        # the symmetric part of Σ_j P2[a, b, i, j]·η_j: Σ_j P2s[ab, i, j]·η_j, six rows i in
+        # one pass over j (its antisymmetric part, from X, enters Q only: after the pass over X)
+        r00, r11, r22 = P2s[0, i], P2s[1, i], P2s[2, i]
+        r01, r02, r12 = P2s[3, i], P2s[4, i], P2s[5, i]
+        s00 = s11 = s22 = s01 = s02 = s12 = 0.0
         for j in range(ne):
             e = eta[j]
             s00 += r00[j] * e
+            s11 += r11[j] * e
+            s22 += r22[j] * e
             s01 += r01[j] * e
             s02 += r02[j] * e
-            s10 += r10[j] * e
-            s11 += r11[j] * e
             s12 += r12[j] * e
-            s20 += r20[j] * e
-            s21 += r21[j] * e
-            s22 += r22[j] * e
         Ti[0, 0], Ti[0, 1], Ti[0, 2] = s00, s01, s02
-        Ti[1, 0], Ti[1, 1], Ti[1, 2] = s10, s11, s12
-        Ti[2, 0], Ti[2, 1], Ti[2, 2] = s20, s21, s22
+        Ti[1, 0], Ti[1, 1], Ti[1, 2] = s01, s11, s12
+        Ti[2, 0], Ti[2, 1], Ti[2, 2] = s02, s12, s22
         acc = 0.0
         for a in range(3):
             for b in range(3):
@@ -327,18 +337,38 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
                 acc = A[a, 0] * C1[0, j] + A[a, 1] * C1[1, j] + A[a, 2] * C1[2, j]
                 Mb[a, 6 + j] = acc
                 Mb[6 + j, a] = acc
-                # M_ωη[a, j] = Ct + JPsi + Σ_i η_i X_ij[a] = Ct + JPsi − Σ_i X[a, j, i] η_i
-                acc = Ct[a, j] + JPsi[a, j] - _dot(X[a, j], eta, ne)
+        if want_modal:
+            for i in range(ne):
+                for j in range(ne):
+                    Mb[6 + i, 6 + j] = Me[i, j]
+    # one pass over X for M_ωη[a, j] = Ct + JPsi + Σ_i η_i X_ij[a] = Ct + JPsi − Σ_i X[a, j, i] η_i
+    # and h_η,j += 2 ω·Σ_i η̇_i X_ij = −2 Σ_a ω_a Σ_i X[a, j, i] η̇_i
+    for a in range(3):
+        d[a] = 0.0
+    for a in range(3):
+        for j in range(ne):
+            row = X[a, j]
+            xe = 0.0
+            xd = 0.0
+            for i in range(ne):
+                xe += row[i] * eta[i]
+                xd += row[i] * etad[i]
+            if want_mass:
+                acc = Ct[a, j] + JPsi[a, j] - xe
                 Mb[3 + a, 6 + j] = acc
                 Mb[6 + j, 3 + a] = acc
-        for i in range(ne):
-            for j in range(ne):
-                Mb[6 + i, 6 + j] = Me[i, j]
+            if want_h:
+                hb[6 + j] -= 2.0 * omega[a] * xd
+                d[a] += etad[j] * xe
     if want_h:
-        for j in range(ne):  # h_η,j += 2 ω·Σ_i η̇_i X_ij = −2 Σ_a ω_a Σ_i X[a, j, i] η̇_i
-            hb[6 + j] -= 2.0 * (omega[0] * _dot(X[0, j], etad, ne)
-                                + omega[1] * _dot(X[1, j], etad, ne)
-                                + omega[2] * _dot(X[2, j], etad, ne))
+        # Q's part from the antisymmetric half of P2, ½(P2[a, b] − P2[b, a]) = ½ ε_abc X[c]:
+        # Σ_ij η̇_i η_j ½ ε_abc X[c, i, j] = ½ ε_abc d_c
+        Q[1, 2] += 0.5 * d[0]
+        Q[2, 1] -= 0.5 * d[0]
+        Q[2, 0] += 0.5 * d[1]
+        Q[0, 2] -= 0.5 * d[1]
+        Q[0, 1] += 0.5 * d[2]
+        Q[1, 0] -= 0.5 * d[2]
         for a in range(3):
             v[a] = _dot(C1[a], etad, ne)
         _cross_into(omega, S, t1)
@@ -359,6 +389,17 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
         for a in range(3):
             qw = Q[a, 0] * omega[0] + Q[a, 1] * omega[1] + Q[a, 2] * omega[2]
             hb[3 + a] = t1[a] + 2.0 * (trQ * omega[a] - qw)
+
+
+@hot(fastmath=_FAST)
+def add_modal_mass(inv, ne, M, ev):
+    """Add the modal mass ``Me`` (the constant block ``M_ηη`` of ``M_b``) into
+    ``M[ev:ev+ne, ev:ev+ne]`` (C-contiguous rows: contiguous reads and writes)."""
+    Me = flat_view(inv, _offsets(ne)[10], (ne, ne))
+    for i in range(ne):
+        row = M[ev + i]
+        for j in range(ne):
+            row[ev + j] += Me[i, j]
 
 
 @njit(cache=True)
@@ -382,7 +423,7 @@ def flexible_quadratic_velocity(inv, ne, A, omega, eta, etad, hb):
 def add_gravity_force(inv, ne, A, eta, g, f, work):
     """Add gravity's generalized force ``Σ_k L_kᵀ m_k g`` (world ``g`` [m/s²]) into ``f``:
     ``[m g; S(η) × (Aᵀg); C1ᵀ Aᵀg]`` with ``S(η) = c0 + C1 η`` (``work``: scratch)."""
-    mass, c0, C1, Ct, X, P0, P1, P2, Jr, JPsi, Me = _views(inv, ne)
+    mass, c0, C1, Ct, X, P0, P1, P2s, Jr, JPsi, Me = _views(inv, ne)
     gb = work[0:3]
     S = work[3:6]
     t = work[6:9]
@@ -404,8 +445,8 @@ def add_gravity_force(inv, ne, A, eta, g, f, work):
 def add_elastic_force(inv, ne, eta, etad, f):
     """Add the elastic and damping force ``−K_e η − D_e η̇`` into the modal rows ``f[6:]``."""
     o = _offsets(ne)
-    K = inv[o[11]:o[11] + ne * ne].reshape((ne, ne))
-    D = inv[o[12]:o[12] + ne * ne].reshape((ne, ne))
+    K = flat_view(inv, o[11], (ne, ne))
+    D = flat_view(inv, o[12], (ne, ne))
     for i in range(ne):
         f[6 + i] -= _dot(K[i], eta, ne) + _dot(D[i], etad, ne)
 
@@ -413,10 +454,9 @@ def add_elastic_force(inv, ne, eta, etad, f):
 @hot(inline="always")
 def _stiffening_views(inv, ne):
     o = _offsets(ne)
-    n2 = ne * ne
-    Ka = inv[o[13]:o[13] + 3 * n2].reshape((3, ne, ne))
-    Kal = inv[o[14]:o[14] + 3 * n2].reshape((3, ne, ne))
-    Kom = inv[o[15]:o[15] + 9 * n2].reshape((3, 3, ne, ne))
+    Ka = flat_view(inv, o[13], (3, ne, ne))
+    Kal = flat_view(inv, o[14], (3, ne, ne))
+    Kom = flat_view(inv, o[15], (3, 3, ne, ne))
     return Ka, Kal, Kom
 
 
@@ -447,7 +487,7 @@ def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
     nothing ("Cost per call" in the module docstring).
     """
     o = _offsets(ne)
-    K = inv[o[13]:o[13] + 15 * ne * ne].reshape((15, ne, ne))
+    K = flat_view(inv, o[13], (15, ne, ne))
     w = inv[o[16]:o[16] + 15]
     c = work[0:15]
     for i in range(3):
