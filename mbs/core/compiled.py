@@ -64,8 +64,10 @@ from ..base.errors import ModelError
 from ..base.signatures import combine_user_forces
 from ..flex.flexible import WORK_SIZE
 from .base_motion import mounted
+from .condensed import condensed_solve_arrays
 from .elements import CoordinateForce, CoordinateSpring, SpringDamper
 from .entry import evaluate
+from .kernels_composite import composite_flags
 from .prescribed import compile_prescribed
 
 #: The most bodies :func:`compile_model` accepts unless told otherwise (keyword ``max_bodies``):
@@ -612,15 +614,12 @@ def compile_model(model, *, max_bodies: int | None = None, solver: str = "auto",
                          f"flexible bodies {[n for n in order if bodies[n].flex is not None]} "
                          "need solver='dense' (or 'auto')")
     aba = solver == "aba" or (solver == "auto" and not flexible and nv >= ABA_MIN_NV)
-    condense = [i for i in range(nb) if solver in ("auto", CONDENSED) and body_ne[i] > 0
-                and i not in parent and not set(range(body_ev[i], body_ev[i] + body_ne[i]))
-                & set(presc["presc_v"].tolist())]
 
     arrays = ModelArrays(
         nb=nb, nq=nq, nv=nv, parent=parent, jtype=jtype, qadr=qadr, vadr=vadr,
         offset=offset, mrot=mrot, axis=axis, mass=mass, com=com, inertia_o=inertia_o,
         sup_ptr=sup_ptr, sup_idx=sup_idx, own_ptr=own_ptr, own_idx=own_idx,
-        composite=_composite_flags(parent, parent_node, sup_ptr, own_ptr, body_ne),
+        composite=composite_flags(parent, parent_node, sup_ptr, own_ptr, body_ne),
         gravity=gravity, pt_body=pt_body,
         pt_pos=pt_pos,
         sd_a=sd_a, sd_b=sd_b, sd_k=sd_k, sd_d=sd_d, sd_rest=sd_rest, sd_frame=sd_frame,
@@ -643,8 +642,9 @@ def compile_model(model, *, max_bodies: int | None = None, solver: str = "auto",
         ne_max=int(body_ne.max()) if nb else 0,
         **_carried_loads(order, bodies, parent, parent_node, com),
         armature=armature, presc_slot=presc_slot,
-        **_condensed_solve(condense, presc["free_v"], sup_ptr, sup_idx, body_ne, body_ev,
-                           [bodies[order[i]].flex for i in condense]),
+        **condensed_solve_arrays(solver in ("auto", CONDENSED), parent, body_ne, body_ev,
+                                 presc["free_v"], presc["presc_v"], sup_ptr, sup_idx,
+                                 [bodies[name].flex for name in order]),
         flexible=1 if flexible else None,
         tree_solver=1 if aba else None,
     )
@@ -693,40 +693,6 @@ def recompile(previous: CompiledModel, model, *, max_bodies: int | None = None,
     return compile_model(model, max_bodies=max_bodies, solver=solver, previous=previous)
 
 
-def _condensed_solve(condense: list[int], free_v: np.ndarray, sup_ptr: np.ndarray,
-                     sup_idx: np.ndarray, body_ne: np.ndarray, body_ev: np.ndarray,
-                     flex: list) -> dict[str, np.ndarray]:
-    """The arrays of the dense solve that eliminates the modes of the bodies ``condense``
-    first (``ModelArrays.red_v`` … ``cd_xptr``, :mod:`mbs.core.kernels_solve`): their modal
-    masses factored, ``Me = L·Lᵀ``, and ``L⁻¹`` stored. A body whose ``Me`` is not positive
-    definite is left in the full factorization, which reports the singular mass matrix."""
-    kept, linv = [], []
-    for b, fb in zip(condense, flex, strict=True):
-        try:
-            low = np.linalg.cholesky(fb.invariants.Me)
-        except np.linalg.LinAlgError:
-            continue
-        kept.append(b)
-        linv.append(np.linalg.solve(low, np.eye(body_ne[b])).ravel())
-    modes = {int(body_ev[b]) + p for b in kept for p in range(body_ne[b])}
-    red_v = np.array([i for i in free_v if int(i) not in modes], dtype=np.int64)
-    position = {int(i): a for a, i in enumerate(red_v)}
-    sup = [[position[int(i)] for i in sup_idx[sup_ptr[b]:sup_ptr[b + 1]] if int(i) in position]
-           for b in kept]
-    cd_sup_ptr = np.zeros(len(kept) + 1, dtype=np.int64)
-    cd_xptr = np.zeros(len(kept) + 1, dtype=np.int64)
-    for k, b in enumerate(kept):
-        cd_sup_ptr[k + 1] = cd_sup_ptr[k] + len(sup[k])
-        cd_xptr[k + 1] = cd_xptr[k] + len(sup[k]) * body_ne[b]
-    return {
-        "red_v": red_v, "cd_body": np.array(kept, dtype=np.int64),
-        "cd_lptr": np.concatenate([[0], np.cumsum([x.size for x in linv])]).astype(np.int64),
-        "cd_linv": np.concatenate(linv) if linv else np.zeros(0),
-        "cd_sup_ptr": cd_sup_ptr,
-        "cd_sup": np.array([a for s in sup for a in s], dtype=np.int64), "cd_xptr": cd_xptr,
-    }
-
-
 def _carried_loads(order: list[str], bodies: dict, parent: np.ndarray,
                    parent_node: np.ndarray, com: np.ndarray) -> dict:
     """The ``ld_*`` arrays: for each flexible body with stiffening, each node that carries
@@ -771,57 +737,6 @@ def _carried_loads(order: list[str], bodies: dict, parent: np.ndarray,
         ld_gptr=np.array(gptr, dtype=np.int64),
         ld_g=np.ascontiguousarray(np.concatenate(gs)) if gs else np.zeros(0),
         ld_com=ld_com)
-
-
-def _composite_flags(parent: np.ndarray, parent_node: np.ndarray, sup_ptr: np.ndarray,
-                     own_ptr: np.ndarray, body_ne: np.ndarray) -> np.ndarray:
-    """``ModelArrays.composite``: which subtrees gather their mass matrix in composite
-    inertias (``mbs.core.kernels._composite_mass_matrix``): 1, or 2 for the subtree's root, else 0.
-
-    A subtree can when every body in it below its root hangs from its parent's frame (none
-    from a node of a flexible body); it does when that costs fewer multiply-adds than the
-    body-by-body sum Σ J_bᵀ·M_b·J_b (long chains: yes; a few shallow bodies: no). Otherwise its
-    children's subtrees are considered in turn. Parents precede children.
-    """
-    nb = parent.size
-    children: list[list[int]] = [[] for _ in range(nb)]
-    on_node_below = np.zeros(nb, dtype=bool)
-    for i in range(nb - 1, -1, -1):
-        if parent[i] >= 0:
-            children[parent[i]].append(i)
-            if parent_node[i] >= 0 or on_node_below[i]:
-                on_node_below[parent[i]] = True
-    n_sup = np.diff(sup_ptr)
-    n_own = np.diff(own_ptr)
-    n6 = 6 + body_ne
-
-    def subtree(r: int) -> list[int]:
-        out, todo = [], [r]
-        while todo:
-            b = todo.pop()
-            out.append(b)
-            todo += children[b]
-        return out
-
-    def cheaper_gathered(r: int) -> bool:
-        bodies = subtree(r)
-        by_body = sum(n6[b] * 6 * n_sup[b] + 3 * n_sup[b] * (n_sup[b] + 1) for b in bodies)
-        above = n_sup[r] - n_own[r]
-        gathered = 36 * above + 3 * above * (above + 1) + sum(
-            150 * (b != r) + n_own[b] * (n6[b] ** 2 + n6[b] * n_sup[b]) for b in bodies)
-        return gathered < by_body
-
-    flags = np.zeros(nb, dtype=np.int64)
-    todo = [i for i in range(nb) if parent[i] < 0]
-    while todo:
-        r = todo.pop()
-        if not on_node_below[r] and cheaper_gathered(r):
-            for b in subtree(r):
-                flags[b] = 1
-            flags[r] = 2
-        else:
-            todo += children[r]
-    return flags
 
 
 def _check_mass_matrix(cm: CompiledModel) -> None:

@@ -15,6 +15,7 @@ from ..base.jit import hot
 from ..flex.flexible import (
     add_elastic_force,
     add_gravity_force,
+    add_modal_mass,
     add_stiffening_force,
     flexible_body_terms,
 )
@@ -72,7 +73,7 @@ def _add_carried_load_stiffening(m, ws, b, eta, ff):
             ff[6 + p] -= axial * acc
 
 
-@hot()
+@hot(inline="always")
 def _assemble_flexible(m, ws, b):
     """Add flexible body b (floating frame of reference, ``mbs.flexible``) to M, B and S.
 
@@ -94,7 +95,9 @@ def _assemble_flexible(m, ws, b):
     hf = ws.hf[:n6]
     ff = ws.ff[:n6]
     gf = ws.gf[:n6]
-    flexible_body_terms(inv, ne, A, om, eta, etad, Mf, hf, ws.fw, True, True)
+    gather = m.composite[b] > 0  # M from the composite inertia (composite_mass_matrix)
+    # M_f without its constant block Me, which goes straight into M (unless gathered)
+    flexible_body_terms(inv, ne, A, om, eta, etad, Mf, hf, ws.fw, True, True, gather)
     for r in range(n6):
         ff[r] = 0.0
     for r in range(6):
@@ -126,7 +129,6 @@ def _assemble_flexible(m, ws, b):
     s0 = m.sup_ptr[b]
     s1 = m.sup_ptr[b + 1]
     sup_idx, J, M = m.sup_idx, ws.J, ws.M
-    gather = m.composite[b] > 0  # M from the composite inertia (composite_mass_matrix)
     if gather:
         for r in range(n6):
             for c in range(n6):
@@ -136,9 +138,7 @@ def _assemble_flexible(m, ws, b):
     # copies of M_f's and only the other supports go through J_b.
     s1j = s1 - ne
     if not gather:
-        for p in range(ne):  # M_ηη
-            for c in range(ne):
-                M[ev + p, ev + c] += Mf[6 + p, 6 + c]
+        add_modal_mass(inv, ne, M, ev)  # M_ηη
     mj = ws.Fc  # the column M_f·J_f[:, i]
     for a in range(s0, s1j):
         i = sup_idx[a]

@@ -3,9 +3,12 @@
 The entries of M owned by the bodies flagged in ``m.composite`` are filled from composite
 inertias I_a (built bottom-up in ``ws.Ic``) instead of the body-by-body sum of
 :func:`~mbs.core.kernels_assembly.assemble`: O(N·d) instead of O(N·d²), d the depth.
+:func:`composite_flags` chooses those subtrees at compile time.
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from ..base.jit import hot
 from .kernels_scratch import S33_BC, S33_DC, S33_T
@@ -128,3 +131,54 @@ def _add_composite_to_parent(m, ws, a):
             for k in range(3):
                 acc += -X[k, i] * T[k, j] - W[k, i] * X[k, j] + C[k, i] * DC[k, j]
             Ic[p, 3 + i, 3 + j] += acc
+
+
+def composite_flags(parent: np.ndarray, parent_node: np.ndarray, sup_ptr: np.ndarray,
+                     own_ptr: np.ndarray, body_ne: np.ndarray) -> np.ndarray:
+    """``ModelArrays.composite``: which subtrees gather their mass matrix in composite
+    inertias (``mbs.core.kernels._composite_mass_matrix``): 1, or 2 for the subtree's root, else 0.
+
+    A subtree can when every body in it below its root hangs from its parent's frame (none
+    from a node of a flexible body); it does when that costs fewer multiply-adds than the
+    body-by-body sum Σ J_bᵀ·M_b·J_b (long chains: yes; a few shallow bodies: no). Otherwise its
+    children's subtrees are considered in turn. Parents precede children.
+    """
+    nb = parent.size
+    children: list[list[int]] = [[] for _ in range(nb)]
+    on_node_below = np.zeros(nb, dtype=bool)
+    for i in range(nb - 1, -1, -1):
+        if parent[i] >= 0:
+            children[parent[i]].append(i)
+            if parent_node[i] >= 0 or on_node_below[i]:
+                on_node_below[parent[i]] = True
+    n_sup = np.diff(sup_ptr)
+    n_own = np.diff(own_ptr)
+    n6 = 6 + body_ne
+
+    def subtree(r: int) -> list[int]:
+        out, todo = [], [r]
+        while todo:
+            b = todo.pop()
+            out.append(b)
+            todo += children[b]
+        return out
+
+    def cheaper_gathered(r: int) -> bool:
+        bodies = subtree(r)
+        by_body = sum(n6[b] * 6 * n_sup[b] + 3 * n_sup[b] * (n_sup[b] + 1) for b in bodies)
+        above = n_sup[r] - n_own[r]
+        gathered = 36 * above + 3 * above * (above + 1) + sum(
+            150 * (b != r) + n_own[b] * (n6[b] ** 2 + n6[b] * n_sup[b]) for b in bodies)
+        return gathered < by_body
+
+    flags = np.zeros(nb, dtype=np.int64)
+    todo = [i for i in range(nb) if parent[i] < 0]
+    while todo:
+        r = todo.pop()
+        if not on_node_below[r] and cheaper_gathered(r):
+            for b in subtree(r):
+                flags[b] = 1
+            flags[r] = 2
+        else:
+            todo += children[r]
+    return flags

@@ -41,39 +41,48 @@ def _dot(x, y, n):
     return acc
 
 
-@hot(fastmath=_FAST)
+@hot(inline="always")
 def solve_free(m, ws):
     """q̈_F into ``ws.qdd`` from M_FF·q̈_F = rhs_F (rhs in ``ws.rhs`` at the free indices, M in
     ``ws.M``); False if M_FF is not positive definite. Scratch: ``ws.L`` (the factor of the
     reduced block), ``ws.sn``, ``ws.cd_x`` (the rows of X_e), ``ws.cd_z`` (z_e at the modes'
-    indices)."""
-    red = m.red_v
+    indices). Inlined into its caller, it hands :func:`condensed_cholesky_solve` the arrays
+    it needs, not the model and workspace (whose hundred-odd arrays a call would copy)."""
+    return condensed_cholesky_solve(m.red_v, m.cd_body, m.body_ne, m.body_ev, m.cd_linv,
+                                    m.cd_lptr, m.cd_xptr, m.cd_sup_ptr, m.cd_sup, ws.M,
+                                    ws.rhs, ws.L, ws.sn, ws.cd_x, ws.cd_z, ws.qdd)
+
+
+@hot(fastmath=_FAST)
+def condensed_cholesky_solve(red, cd_body, body_ne, body_ev, cd_linv, cd_lptr, cd_xptr,
+                             cd_sup_ptr, cd_sup, M, rhs, L, y, X, z, qdd):
+    """The solve of :func:`solve_free` on its arrays (``ModelArrays`` fields ``red_v`` …
+    ``cd_sup``, the workspace's M, rhs, scratch and q̈)."""
     n = red.size
-    L, M, rhs, y, X, z = ws.L, ws.M, ws.rhs, ws.sn, ws.cd_x, ws.cd_z
     for a in range(n):
         ia = red[a]
         y[a] = rhs[ia]
         for c in range(a + 1):
             L[a, c] = M[ia, red[c]]
-    for k in range(m.cd_body.size):  # eliminate the modes of the condensed bodies
-        b = m.cd_body[k]
-        ne = m.body_ne[b]
-        ev = m.body_ev[b]
-        Li = m.cd_linv[m.cd_lptr[k]:m.cd_lptr[k + 1]]
+    for k in range(cd_body.size):  # eliminate the modes of the condensed bodies
+        b = cd_body[k]
+        ne = body_ne[b]
+        ev = body_ev[b]
+        Li = cd_linv[cd_lptr[k]:cd_lptr[k + 1]]
         for p in range(ne):  # z_e = L_e⁻¹·rhs_e
             z[ev + p] = _dot(Li[p * ne:], rhs[ev:], p + 1)
         ze = z[ev:ev + ne]
-        x0 = m.cd_xptr[k]
-        s0 = m.cd_sup_ptr[k]
-        for s in range(s0, m.cd_sup_ptr[k + 1]):
-            a = m.cd_sup[s]
+        x0 = cd_xptr[k]
+        s0 = cd_sup_ptr[k]
+        for s in range(s0, cd_sup_ptr[k + 1]):
+            a = cd_sup[s]
             Mi = M[red[a], ev:ev + ne]  # C_e row = M[i, modes] (M symmetric)
             row = X[x0 + (s - s0) * ne:x0 + (s - s0 + 1) * ne]
             for p in range(ne):  # X_e row = L_e⁻¹·C_e row
                 row[p] = _dot(Li[p * ne:], Mi, p + 1)
             y[a] -= _dot(row, ze, ne)
             for s2 in range(s0, s + 1):  # the Schur complement: A − X_eᵀX_e (cd_sup ascending)
-                L[a, m.cd_sup[s2]] -= _dot(row, X[x0 + (s2 - s0) * ne:], ne)
+                L[a, cd_sup[s2]] -= _dot(row, X[x0 + (s2 - s0) * ne:], ne)
     for i in range(n):  # Cholesky of the reduced block, in place
         for j in range(i + 1):
             s = L[i, j] - _dot(L[i], L[j], j)
@@ -91,23 +100,23 @@ def solve_free(m, ws):
             s -= L[k, i] * y[k]
         y[i] = s / L[i, i]
     for a in range(n):
-        ws.qdd[red[a]] = y[a]
-    for k in range(m.cd_body.size):  # back to the modes: q̈_e = L_e⁻ᵀ·(z_e − X_e·q̈_R)
-        b = m.cd_body[k]
-        ne = m.body_ne[b]
-        ev = m.body_ev[b]
-        Li = m.cd_linv[m.cd_lptr[k]:m.cd_lptr[k + 1]]
-        x0 = m.cd_xptr[k]
-        s0 = m.cd_sup_ptr[k]
-        for s in range(s0, m.cd_sup_ptr[k + 1]):
-            qa = y[m.cd_sup[s]]
+        qdd[red[a]] = y[a]
+    for k in range(cd_body.size):  # back to the modes: q̈_e = L_e⁻ᵀ·(z_e − X_e·q̈_R)
+        b = cd_body[k]
+        ne = body_ne[b]
+        ev = body_ev[b]
+        Li = cd_linv[cd_lptr[k]:cd_lptr[k + 1]]
+        x0 = cd_xptr[k]
+        s0 = cd_sup_ptr[k]
+        for s in range(s0, cd_sup_ptr[k + 1]):
+            qa = y[cd_sup[s]]
             row = X[x0 + (s - s0) * ne:]
             for p in range(ne):
                 z[ev + p] -= row[p] * qa
         for c in range(ne):
-            ws.qdd[ev + c] = 0.0
+            qdd[ev + c] = 0.0
         for p in range(ne):
             zp = z[ev + p]
             for c in range(p + 1):
-                ws.qdd[ev + c] += Li[p * ne + c] * zp
+                qdd[ev + c] += Li[p * ne + c] * zp
     return True
