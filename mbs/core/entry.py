@@ -55,8 +55,8 @@ _COMPILED: dict = {}
 #: cache takes a fraction of it): stderr then says so, once per process.
 COMPILE_NOTICE_AFTER = 1.0
 #: The line stderr shows while numba compiles the kernels on their first use.
-COMPILE_NOTICE = ("[mbs] compiling the engine's numba kernels on their first use, once (30-50 s "
-                  "on 2 cores, 50-80 s with flexible bodies; cached for later runs) ...")
+COMPILE_NOTICE = ("[mbs] compiling the engine's numba kernels on their first use, once (30-60 s "
+                  "on 2 cores, 50-90 s with flexible bodies; cached for later runs) ...")
 _NOTICE = {"shown": False}
 
 
