@@ -119,13 +119,17 @@ def test_solver_selection():
         parent = f"l{k}"
     assert chain.compile().arrays.tree_solver == 1
     assert chain.compile(solver="dense").arrays.tree_solver is None
-    with pytest.raises(ModelError, match=r"solver must be one of \['auto', 'dense', 'aba'\], "
-                                         r"got 'fast'"):
+    with pytest.raises(ModelError, match=r"solver must be one of \['auto', 'dense', 'aba', "
+                                         r"'condensed'\], got 'fast'"):
         chain.compile(solver="fast")
     from mbs.models import wind_turbine as wt
 
     turbine = wt.build()
-    assert turbine.compile().arrays.tree_solver is None
+    cm = turbine.compile()
+    assert cm.arrays.tree_solver is None
+    # the blades carry nothing: their modes are condensed; the tower carries the gondola
+    assert [cm.body_names[b] for b in cm.arrays.cd_body] == ["blade1", "blade2", "blade3"]
+    assert turbine.compile(solver="dense").arrays.cd_body.size == 0
     with pytest.raises(ModelError, match="solver='aba' takes rigid bodies only"):
         turbine.compile(solver="aba")
 
