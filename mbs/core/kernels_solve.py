@@ -26,19 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base.jit import hot
-
-#: Floating-point freedom of the dot products (results differ from sequential sums by
-#: round-off; no assumption on NaN or infinity, so that a non-finite M still fails).
-_FAST = {"reassoc", "contract"}
-
-
-@hot(inline="always")
-def _dot(x, y, n):
-    acc = 0.0
-    for k in range(n):
-        acc += x[k] * y[k]
-    return acc
+from ..base.jit import REASSOCIATE, dot, hot
 
 
 @hot(inline="always")
@@ -53,7 +41,7 @@ def solve_free(m, ws):
                                     ws.rhs, ws.L, ws.sn, ws.cd_x, ws.cd_z, ws.qdd)
 
 
-@hot(fastmath=_FAST)
+@hot(fastmath=REASSOCIATE)
 def condensed_cholesky_solve(red, cd_body, body_ne, body_ev, cd_linv, cd_lptr, cd_xptr,
                              cd_sup_ptr, cd_sup, M, rhs, L, y, X, z, qdd):
     """The solve of :func:`solve_free` on its arrays (``ModelArrays`` fields ``red_v`` …
@@ -70,7 +58,7 @@ def condensed_cholesky_solve(red, cd_body, body_ne, body_ev, cd_linv, cd_lptr, c
         ev = body_ev[b]
         Li = cd_linv[cd_lptr[k]:cd_lptr[k + 1]]
         for p in range(ne):  # z_e = L_e⁻¹·rhs_e
-            z[ev + p] = _dot(Li[p * ne:], rhs[ev:], p + 1)
+            z[ev + p] = dot(Li[p * ne:], rhs[ev:], p + 1)
         ze = z[ev:ev + ne]
         x0 = cd_xptr[k]
         s0 = cd_sup_ptr[k]
@@ -79,13 +67,13 @@ def condensed_cholesky_solve(red, cd_body, body_ne, body_ev, cd_linv, cd_lptr, c
             Mi = M[red[a], ev:ev + ne]  # C_e row = M[i, modes] (M symmetric)
             row = X[x0 + (s - s0) * ne:x0 + (s - s0 + 1) * ne]
             for p in range(ne):  # X_e row = L_e⁻¹·C_e row
-                row[p] = _dot(Li[p * ne:], Mi, p + 1)
-            y[a] -= _dot(row, ze, ne)
+                row[p] = dot(Li[p * ne:], Mi, p + 1)
+            y[a] -= dot(row, ze, ne)
             for s2 in range(s0, s + 1):  # the Schur complement: A − X_eᵀX_e (cd_sup ascending)
-                L[a, cd_sup[s2]] -= _dot(row, X[x0 + (s2 - s0) * ne:], ne)
+                L[a, cd_sup[s2]] -= dot(row, X[x0 + (s2 - s0) * ne:], ne)
     for i in range(n):  # Cholesky of the reduced block, in place
         for j in range(i + 1):
-            s = L[i, j] - _dot(L[i], L[j], j)
+            s = L[i, j] - dot(L[i], L[j], j)
             if i == j:
                 if not s > 0.0:
                     return False
@@ -93,7 +81,7 @@ def condensed_cholesky_solve(red, cd_body, body_ne, body_ev, cd_linv, cd_lptr, c
             else:
                 L[i, j] = s / L[j, j]
     for i in range(n):
-        y[i] = (y[i] - _dot(L[i], y, i)) / L[i, i]
+        y[i] = (y[i] - dot(L[i], y, i)) / L[i, i]
     for i in range(n - 1, -1, -1):
         s = y[i]
         for k in range(i + 1, n):

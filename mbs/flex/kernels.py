@@ -111,7 +111,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from ..base.jit import hot
+from ..base.jit import REASSOCIATE, dot, hot
 from ..base.views import flat_view
 
 __all__ = [
@@ -146,10 +146,6 @@ def _field_shapes(ne: int) -> tuple[tuple[int, ...], ...]:
 
 #: Entries of the scratch vector ``work`` the hot-path kernels need.
 WORK_SIZE = 48
-
-#: Floating-point freedom of the kernels' matrix–vector products ("Cost per call").
-_FAST = {"reassoc", "contract"}
-
 
 @hot(inline="always")
 def _offsets(ne):
@@ -236,22 +232,13 @@ def _views(inv, ne):
 
 
 @hot(inline="always")
-def _dot(row, x, n):
-    """``Σ_q row[q]·x[q]`` over ``q < n`` (vectorized where the caller allows reassociation)."""
-    acc = 0.0
-    for q in range(n):
-        acc += row[q] * x[q]
-    return acc
-
-
-@hot(inline="always")
 def _cross_into(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@hot(fastmath=_FAST)
+@hot(fastmath=REASSOCIATE)
 def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=True,
                         want_h=True, want_modal=True):
     """``M_b(η)`` into ``Mb`` ((6+ne)²) and ``h_b(w, η)`` into ``hb`` (6+ne) from the packed
@@ -270,7 +257,7 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
     P = flat_view(work, 3, (3, 3))
     Q = flat_view(work, 12, (3, 3))
     W = flat_view(work, 21, (3, 3))  # ωωᵀ − |ω|² I: h_η,i = ωᵀ T_i ω − |ω|² tr T_i + …
-    Ti = flat_view(work, 30, (3, 3))  # Σ_j P2_ij η_j
+    Ti = flat_view(work, 30, (3, 3))  # Σ_j P2s[ab, i, j]·η_j, the symmetric half of Σ_j P2_ij η_j
     v = work[39:42]  # C1·η̇
     t1 = work[42:45]
     t2 = work[45:48]
@@ -278,7 +265,7 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
     d = work[33:36]  # d_c = Σ_ij η̇_i η_j X[c, i, j], in the place of Ti too
     om2 = omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2]
     for a in range(3):
-        S[a] = c0[a] + _dot(C1[a], eta, ne)
+        S[a] = c0[a] + dot(C1[a], eta, ne)
         for b in range(3):
             W[a, b] = omega[a] * omega[b] - (om2 if a == b else 0.0)
     for a in range(3):
@@ -370,7 +357,7 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
         Q[0, 1] += 0.5 * d[2]
         Q[1, 0] -= 0.5 * d[2]
         for a in range(3):
-            v[a] = _dot(C1[a], etad, ne)
+            v[a] = dot(C1[a], etad, ne)
         _cross_into(omega, S, t1)
         _cross_into(omega, t1, t2)            # ω × (ω × S)
         _cross_into(omega, v, t1)             # ω × (C1 η̇)
@@ -380,7 +367,7 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
             hb[a] = A[a, 0] * t2[0] + A[a, 1] * t2[1] + A[a, 2] * t2[2]
         # h_ω = −ω × (Pω) + 2 (tr Q ω − Q ω) + ω × (Jr ω + JPsi η̇)
         for a in range(3):
-            acc = _dot(JPsi[a], etad, ne)
+            acc = dot(JPsi[a], etad, ne)
             for b in range(3):
                 acc += (Jr[a, b] - P[a, b]) * omega[b]
             y[a] = acc
@@ -391,7 +378,7 @@ def flexible_body_terms(inv, ne, A, omega, eta, etad, Mb, hb, work, want_mass=Tr
             hb[3 + a] = t1[a] + 2.0 * (trQ * omega[a] - qw)
 
 
-@hot(fastmath=_FAST)
+@hot(fastmath=REASSOCIATE)
 def add_modal_mass(inv, ne, M, ev):
     """Add the modal mass ``Me`` (the constant block ``M_ηη`` of ``M_b``) into
     ``M[ev:ev+ne, ev:ev+ne]`` (C-contiguous rows: contiguous reads and writes)."""
@@ -441,14 +428,14 @@ def add_gravity_force(inv, ne, A, eta, g, f, work):
         f[6 + i] += C1[0, i] * gb[0] + C1[1, i] * gb[1] + C1[2, i] * gb[2]
 
 
-@hot(fastmath=_FAST)
+@hot(fastmath=REASSOCIATE)
 def add_elastic_force(inv, ne, eta, etad, f):
     """Add the elastic and damping force ``−K_e η − D_e η̇`` into the modal rows ``f[6:]``."""
     o = _offsets(ne)
     K = flat_view(inv, o[11], (ne, ne))
     D = flat_view(inv, o[12], (ne, ne))
     for i in range(ne):
-        f[6 + i] -= _dot(K[i], eta, ne) + _dot(D[i], etad, ne)
+        f[6 + i] -= dot(K[i], eta, ne) + dot(D[i], etad, ne)
 
 
 @hot(inline="always")
@@ -476,7 +463,7 @@ def stiffening_matrix(inv, ne, a0, alpha, omega, Kg):
             Kg[p, q] = acc
 
 
-@hot(fastmath=_FAST)
+@hot(fastmath=REASSOCIATE)
 def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
     """Add the geometric-stiffening force ``−K_g(a0, ω̇, ω)·η`` into the modal rows ``f[6:]``
     (arguments as :func:`stiffening_matrix`; ``work``: scratch).
@@ -500,7 +487,7 @@ def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
         if ct == 0.0:
             continue
         for p in range(ne):
-            f[6 + p] -= ct * _dot(K[t, p], eta, ne)
+            f[6 + p] -= ct * dot(K[t, p], eta, ne)
 
 
 @njit(cache=True)
