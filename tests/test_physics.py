@@ -34,9 +34,10 @@ def test_dense_output_matches_closed_form(method, rtol):
 
 
 def test_dop853_steps_like_scipys_dop853_on_the_same_right_hand_side():
-    """The numba DOP853 against scipy's (a separate implementation of Hairer's method) on the
-    rotor_column run-up: same accuracy, within 3 % of its evaluations, and the engine's
-    higher-order method needs fewer evaluations than its 5th-order one."""
+    """The numba DOP853 against scipy's (a separate implementation of Hairer's method, with the
+    plain step control where the engine has Hairer's stabilized one) on the rotor_column
+    run-up: the same accuracy for at most 3 % more evaluations (8 % fewer today), and the
+    engine's higher-order method needs fewer evaluations than its 5th-order one."""
     from mbs.models import rotor_column as rc
 
     cm = rc.build().compile()
@@ -45,7 +46,7 @@ def test_dop853_steps_like_scipys_dop853_on_the_same_right_hand_side():
     ours = mbs.simulate(cm, 5.0, method="dop853", **kw)
     theirs = mbs.simulate(cm, 5.0, method="DOP853", **kw)
     fifth = mbs.simulate(cm, 5.0, method="dopri5", **kw)
-    assert abs(ours.nfev - theirs.nfev) < 0.03 * theirs.nfev
+    assert ours.nfev < 1.03 * theirs.nfev
     err = np.abs(ours.qd[-1] - ref.qd[-1]).max()
     assert err < 2.0 * np.abs(theirs.qd[-1] - ref.qd[-1]).max() + 1e-12
     assert err < 1e-5

@@ -62,6 +62,22 @@ def test_evaluations_do_not_grow_with_the_samples(rotor, method, coarse, fine, m
     assert many.meta["sample_evaluations"] == many.t.size
 
 
+@pytest.mark.parametrize("method", ["dopri5", "dop853"])
+def test_steps_do_not_depend_on_the_chunks(rotor_on_shaking_base, method):
+    """One chunk, 7 or 1000 (more chunks than the run has steps): the same steps, evaluations
+    and samples, bit for bit; a chunk's call ends after the step that passes its last sample,
+    and the next goes on from there with the step size, the last stage and the step control's
+    memory carried over."""
+    runs = [mbs.simulate(rotor_on_shaking_base, 2.0, dt_out=0.002, method=method, chunks=c,
+                         progress=False) for c in (1, 7, 1000)]
+    for r in runs[1:]:
+        assert (r.nsteps, r.nfev, r.nrejected) == (runs[0].nsteps, runs[0].nfev,
+                                                   runs[0].nrejected)
+        assert np.array_equal(r.q, runs[0].q) and np.array_equal(r.qd, runs[0].qd)
+        assert np.array_equal(r.qdd, runs[0].qdd)
+    assert runs[0].nsteps < 500  # so that many chunks have no step of their own
+
+
 def test_samples_hold_the_interpolant_and_fresh_evaluations(rotor_on_shaking_base):
     """q, q̇ of a uniformly accelerated slider are quadratic and linear in t, which the
     4th-order interpolant of dopri5 reproduces exactly; q̈ and the reactions of every sample

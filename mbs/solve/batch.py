@@ -23,7 +23,7 @@ from ..base.jit import hot
 from ..base.signatures import SPECIALISED_RHS_TYPE, USER_FORCE_TYPE, USER_MOTION_TYPE
 from ..core.compiled import ModelArrays
 from ..core.entry import F1, F2, Kernel
-from .chunk import I_BUDGET, I_FSAL, I_NOUT, I_STATUS, I_STEPS
+from .chunk import I_BUDGET, I_NOUT, I_OUT_STOP, I_STATUS, I_STEPS, I_T
 from .explicit import _dop853_chunk, _dopri5_chunk
 
 F3 = types.float64[:, :, ::1]
@@ -76,9 +76,9 @@ def integrate_cases(stacked, ws, uf, um, sf, sp, use_sf, y, K, W, t_grid, bounds
     ny), with its own ``info[c]`` (the slots of :mod:`mbs.solve.chunk`: ``I_H`` its first
     step, set by the caller; ``I_STATUS`` not OK: the case is skipped; ``I_NOUT`` at the end:
     its samples, sample 0 included). The samples are integrated chunk by chunk between the
-    indices ``bounds`` as :func:`mbs.simulate` does (each chunk's last step ends on its last
-    sample), each chunk in one call of the single-run chunk kernel, so that the steps are
-    those of ``simulate`` with the same ``chunks``. ``method``: :data:`METHOD_DOPRI5` or
+    indices ``bounds`` as :func:`mbs.simulate` does (a chunk's call returns after the step
+    that passes its last sample), each chunk in one call of the single-run chunk kernel, so
+    that the steps are those of ``simulate``. ``method``: :data:`METHOD_DOPRI5` or
     :data:`METHOD_DOP853`; ``K`` and ``W`` are the chunk's stages and scratch, shared. With
     ``use_sf`` the cases' specialised right-hand side ``sf`` (one structure) runs, case c with
     its numbers ``sp[c]`` (:mod:`mbs.core.specialise`)."""
@@ -88,21 +88,24 @@ def integrate_cases(stacked, ws, uf, um, sf, sp, use_sf, y, K, W, t_grid, bounds
         if case_info[I_STATUS] != OK:
             continue
         filled = 1
+        t_call = t_grid[0]
         for k in range(bounds.size - 1):
-            c0 = bounds[k]
             c1 = bounds[k + 1]
-            case_info[I_FSAL] = 0.0  # f(t, y) evaluated anew on a new chunk, as in simulate
+            if filled >= c1:  # a step has written this chunk's samples, as in simulate
+                continue
             remaining = max_steps - int(case_info[I_STEPS])
             # one call per chunk: a budget past the steps left, so that the chunk stops at
             # max_steps with MAX_STEPS, as simulate's next call would
             case_info[I_BUDGET] = remaining + 1.0
+            case_info[I_OUT_STOP] = c1 - filled
             if method == METHOD_DOP853:
-                _dop853(m, ws, uf, um, sf, sp[c], use_sf, y[c], K, W, t_grid[c0 - 1],
-                        t_grid[c0:c1], rtol, atol, hmax, remaining, out_y[c, c0:c1], case_info)
+                _dop853(m, ws, uf, um, sf, sp[c], use_sf, y[c], K, W, t_call, t_grid[filled:],
+                        rtol, atol, hmax, remaining, out_y[c, filled:], case_info)
             else:
-                _dopri5(m, ws, uf, um, sf, sp[c], use_sf, y[c], K, W, t_grid[c0 - 1],
-                        t_grid[c0:c1], rtol, atol, hmax, remaining, out_y[c, c0:c1], case_info)
-            filled = c0 + int(case_info[I_NOUT])
+                _dopri5(m, ws, uf, um, sf, sp[c], use_sf, y[c], K, W, t_call, t_grid[filled:],
+                        rtol, atol, hmax, remaining, out_y[c, filled:], case_info)
+            filled += int(case_info[I_NOUT])
+            t_call = case_info[I_T]
             if case_info[I_STATUS] != OK:
                 break
         case_info[I_NOUT] = filled

@@ -39,7 +39,11 @@ I_BUDGET = 9  # the most steps (rejected ones included) one call may take; a cal
 #               leaves the status OK and its chunk unfinished, and the next call resumes it
 I_DONE = 10  # fixed-step methods: the steps of the current chunk taken by the calls so far
 I_FSAL = 11  # adaptive methods: 1 while K[0] of the carried stages is f(t, y) at info[I_T]
-INFO_SIZE = 12
+I_ERR_OLD = 12  # adaptive methods: the scaled error of the last accepted step (0: none yet)
+I_REJECTED = 13  # adaptive methods: 1 when the last trial step was rejected
+I_OUT_STOP = 14  # adaptive methods: the call returns after the step that writes its sample
+#                 I_OUT_STOP − 1 (0: all of them), the later samples of that step written too
+INFO_SIZE = 15
 
 
 @hot()

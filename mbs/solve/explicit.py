@@ -36,9 +36,12 @@ from .chunk import (
     I_BAD,
     I_BUDGET,
     I_DONE,
+    I_ERR_OLD,
     I_FSAL,
     I_H,
     I_NREJ,
+    I_OUT_STOP,
+    I_REJECTED,
     after_step,
     end_chunk,
     first_non_finite,
@@ -140,8 +143,14 @@ D8_E3 = np.ascontiguousarray(dop853_coefficients.E3, dtype=float)
 D8_D = np.ascontiguousarray(dop853_coefficients.D, dtype=float)
 
 
-D8_EXPONENT = -1.0 / 8.0  # step-size exponent −1/(p + 1) of DOP853, p = 7
-DP_EXPONENT = -1.0 / 5.0  # and of DOPRI5, p = 4
+# Step-size control (_step_control): β of the PI term and α = 1/(p + 1) − κ·β, p + 1 = 5 and
+# 8 the orders of the error estimates, κ and β Hairer's (DOPRI5: 0.75 and his default 0.04;
+# DOP853: 0.2 and 0.04, the top of his range — its default 0 lets a turbine whose step is held
+# by stability reject one trial step in five)
+DP_BETA = 0.04
+DP_ALPHA = 1.0 / 5.0 - 0.75 * DP_BETA
+D8_BETA = 0.04
+D8_ALPHA = 1.0 / 8.0 - 0.2 * D8_BETA
 
 # verdicts of the step control on a trial step
 STEP_ACCEPTED = 0
@@ -239,20 +248,33 @@ def _all_finite(y):
 
 
 @njit(cache=True, inline="always")
-def _step_control(err, finite, h, t, exponent):
+def _step_control(err, finite, h, t, alpha, beta, info):
     """Acceptance of a trial step of ``h`` [s] at ``t`` [s] with the scaled error ``err`` and the
-    next step size: accepted when err ≤ 1, the step then changing by 0.9·err^exponent within
-    [0.2, 10] (10 for err = 0); rejected otherwise, the step shrinking by that factor (at least
-    0.2). A non-finite trial (``finite`` false or err not finite) is rejected with a tenth of
-    the step, and fails below 1e-10·max(1, |t|). Returns (verdict, next step size)."""
+    next step size, by the stabilized (PI) control of Hairer's DOPRI5 and DOP853 (Hairer &
+    Wanner, *Solving ODE II*, IV.2; Gustafsson): accepted when err ≤ 1, the step then changing
+    by 0.9·err^(−α)·err_old^β within [0.2, 10], err_old the error of the last accepted step
+    (``info[I_ERR_OLD]``, 1e-4 at the start), and not growing right after a rejection
+    (``info[I_REJECTED]``); rejected otherwise, the step shrinking by 0.9·err^(−α) (at least
+    to 0.2 of it). The β term damps the oscillation of accepted and rejected steps where
+    stability, not accuracy, holds the step. A non-finite trial (``finite`` false or err not
+    finite) is rejected with a tenth of the step, and fails below 1e-10·max(1, |t|). Returns
+    (verdict, next step size)."""
     if not finite or not np.isfinite(err):
+        info[I_REJECTED] = 1.0
         if h > 1e-10 * max(1.0, abs(t)):
             return STEP_REJECTED, h * 0.1
         return STEP_FAILED, h
     if err <= 1.0:
-        fac = 0.9 * err ** exponent if err > 0 else 10.0
-        return STEP_ACCEPTED, h * min(10.0, max(0.2, fac))
-    return STEP_REJECTED, h * max(0.2, 0.9 * err ** exponent)
+        err_old = info[I_ERR_OLD] if info[I_ERR_OLD] > 0.0 else 1e-4
+        fac = 0.9 * err ** -alpha * err_old ** beta if err > 0 else 10.0
+        fac = min(10.0, max(0.2, fac))
+        if info[I_REJECTED] > 0.0:
+            fac = min(fac, 1.0)
+        info[I_ERR_OLD] = max(err, 1e-4)
+        info[I_REJECTED] = 0.0
+        return STEP_ACCEPTED, h * fac
+    info[I_REJECTED] = 1.0
+    return STEP_REJECTED, h * max(0.2, 0.9 * err ** -alpha)
 
 
 @hot()
@@ -276,10 +298,13 @@ def _dopri5_chunk(m, ws, uf, um, sf, sp, use_sf, y, K, W, t0, t_out, rtol, atol,
 
     Error norm: h·RMS over the free coordinates of e_i / (atol + rtol·max(|y_i|, |y_new,i|)),
     e = Σ_j (b_j − b̂_j)·K_j the 4th-order error estimate; step control by
-    :func:`_step_control` with exponent −1/5. ``info[I_H]`` carries the step size in and out.
+    :func:`_step_control` (α, β = ``DP_ALPHA``, ``DP_BETA``). ``info[I_H]`` carries the step
+    size in and out. With ``info[I_OUT_STOP]`` = n > 0 the call returns after the step that
+    writes sample n − 1 (and the later ones within that step), so that a run's steps do not
+    depend on how the driver cuts it into calls.
     The last stage, f(t + h, y_new), is reused as the next step's first (first same as last).
     ``K`` (7, ny) holds the stages; its K[0] = f(t0, y) is reused while ``info[I_FSAL]`` is 1
-    (a call resuming the chunk of the previous one). A call takes at most ``info[I_BUDGET]``
+    (a call resuming where the previous one stopped). A call takes at most ``info[I_BUDGET]``
     steps (:mod:`mbs.solve.chunk`); it then returns at the time ``info[I_T]`` it reached.
     """
     ny = y.size
@@ -298,7 +323,8 @@ def _dopri5_chunk(m, ws, uf, um, sf, sp, use_sf, y, K, W, t0, t_out, rtol, atol,
     t_end = t_out[t_out.size - 1]
     have_k0 = info[I_FSAL] > 0
     budget = int(info[I_BUDGET])
-    while nout < t_out.size and steps < budget:
+    n_stop = int(info[I_OUT_STOP]) if info[I_OUT_STOP] > 0 else t_out.size
+    while nout < n_stop and steps < budget:
         h, status = _bounded_step(h, hmax, t, t_end, steps, max_steps)
         if status != OK:
             break
@@ -317,7 +343,7 @@ def _dopri5_chunk(m, ws, uf, um, sf, sp, use_sf, y, K, W, t0, t_out, rtol, atol,
         # yt now holds y_new (the last stage is evaluated at the solution)
         err = h * np.sqrt(_error_sum(DP_E, K, last + 1, y, yt, weight, rtol, atol) / nfree)
         verdict, h_next = _step_control(err, worst == OK and _all_finite(yt), h, t,
-                                        DP_EXPONENT)
+                                        DP_ALPHA, DP_BETA, info)
         if verdict == STEP_FAILED:
             info[I_BAD] = _non_finite_entry(yt, K[last])
             status = NON_FINITE
@@ -362,13 +388,14 @@ def _dop853_chunk(m, ws, uf, um, sf, sp, use_sf, y, K, W, t0, t_out, rtol, atol,
 
     Error norm: DOP853's blend h·‖e5‖² / √((‖e5‖² + 0.01·‖e3‖²)·n) of the 5th- and 3rd-order
     estimates, ‖·‖² the sums over the free coordinates of (e_i / (atol + rtol·max(|y_i|,
-    |y_new,i|)))²; step control by :func:`_step_control` with exponent −1/8. ``info[I_H]``
-    carries the step size in and out. The last stage, f(t + h, y_new), is reused as the next
+    |y_new,i|)))²; step control by :func:`_step_control` (α, β = ``D8_ALPHA``, ``D8_BETA``).
+    ``info[I_H]`` carries the step size in and out, and ``info[I_OUT_STOP]`` bounds the call's
+    samples as in :func:`_dopri5_chunk`. The last stage, f(t + h, y_new), is reused as the next
     step's first (first same as last); the three extra stages of the dense output are
     evaluated only for steps with output times. ``K`` (16, ny) holds the stages; its
-    K[0] = f(t0, y) is reused while ``info[I_FSAL]`` is 1 (a call resuming the chunk of the
-    previous one). A call takes at most ``info[I_BUDGET]`` steps (:mod:`mbs.solve.chunk`); it
-    then returns at the time ``info[I_T]`` it reached.
+    K[0] = f(t0, y) is reused while ``info[I_FSAL]`` is 1 (a call resuming where the
+    previous one stopped). A call takes at most ``info[I_BUDGET]`` steps
+    (:mod:`mbs.solve.chunk`); it then returns at the time ``info[I_T]`` it reached.
     """
     ny = y.size
     n_stages = 13
@@ -388,7 +415,8 @@ def _dop853_chunk(m, ws, uf, um, sf, sp, use_sf, y, K, W, t0, t_out, rtol, atol,
     t_end = t_out[t_out.size - 1]
     have_k0 = info[I_FSAL] > 0
     budget = int(info[I_BUDGET])
-    while nout < t_out.size and steps < budget:
+    n_stop = int(info[I_OUT_STOP]) if info[I_OUT_STOP] > 0 else t_out.size
+    while nout < n_stop and steps < budget:
         h, status = _bounded_step(h, hmax, t, t_end, steps, max_steps)
         if status != OK:
             break
@@ -409,7 +437,7 @@ def _dop853_chunk(m, ws, uf, um, sf, sp, use_sf, y, K, W, t0, t_out, rtol, atol,
         err3 = _error_sum(D8_E3, K, n_stages, y, yt, weight, rtol, atol)
         err = h * err5 / np.sqrt((err5 + 0.01 * err3) * nfree) if err5 + err3 > 0.0 else 0.0
         verdict, h_next = _step_control(err, worst == OK and _all_finite(yt), h, t,
-                                        D8_EXPONENT)
+                                        D8_ALPHA, D8_BETA, info)
         if verdict == STEP_FAILED:
             info[I_BAD] = _non_finite_entry(yt, K[last])
             status = NON_FINITE

@@ -26,12 +26,12 @@ from .chunk import (
     I_BAD,
     I_BUDGET,
     I_DONE,
-    I_FSAL,
     I_H,
     I_JAC,
     I_NFEV,
     I_NOUT,
     I_NREJ,
+    I_OUT_STOP,
     I_STATUS,
     I_STEPS,
     I_T,
@@ -278,7 +278,9 @@ def simulate(
     before a stop are kept. The numba
     methods run in ``chunks`` chunks of output samples, each in calls of a step budget set so
     that a call lasts ~0.15 s: Ctrl-C, acting between calls, answers within about that time;
-    the budget changes no step and no result.
+    neither the budget nor, for dopri5 and dop853, the chunks change a step or a result (a
+    call returns after the step that passes its chunk's last sample; only t_end ends a step
+    early).
 
     ``specialise=True`` (opt-in) makes the numba methods dopri5, dop853 and rk4 evaluate the
     model's specialised right-hand side (:mod:`mbs.core.specialise`: straight-line code
@@ -413,10 +415,11 @@ def simulate(
             scratch = np.empty((SCRATCH_ROWS[method], ny))
         budget = _CallBudget(info)
         try:
+            t_call = t_grid[0]  # the adaptive methods: the time a call starts from
             for c0, c1 in zip(bounds[:-1], bounds[1:], strict=False):
-                t_call = t_grid[c0 - 1]  # the adaptive methods: the time a call starts from
                 info[I_DONE] = 0.0  # fixed-step methods: the steps of this chunk taken
-                info[I_FSAL] = 0.0  # adaptive methods: f(t, y) evaluated anew on a new chunk
+                if filled >= c1:  # an adaptive step has written this chunk's samples
+                    continue
                 while True:  # calls of at most info[I_BUDGET] steps until the chunk is done
                     budget.start()
                     if method == "rk4":
@@ -434,13 +437,17 @@ def simulate(
                         filled = c0 + int(info[I_NOUT])
                         done = info[I_DONE] >= nsteps
                     else:
+                        # from the time reached, through the chunk's last sample: the last
+                        # step ends past it, and writes the samples it spans (the steps do
+                        # not depend on the chunks)
                         k = filled  # the first sample this call writes
+                        info[I_OUT_STOP] = c1 - k
                         chunk_kernel(a, ws, uf, um, sf, sp, use_sf, y, stages, scratch, t_call,
-                                     t_grid[k:c1], rtol, atol, float(max_step),
-                                     int(max_steps - info[I_STEPS]), out_y[k:c1], info)
+                                     t_grid[k:], rtol, atol, float(max_step),
+                                     int(max_steps - info[I_STEPS]), out_y[k:], info)
                         filled = k + int(info[I_NOUT])
                         t_call = float(info[I_T])
-                        done = filled == c1
+                        done = filled >= c1
                     budget.update()
                     prog.update(t_grid[filled - 1])
                     if on_samples is not None:
