@@ -90,6 +90,52 @@ def test_composite_inertia_mass_matrix_equals_reference(n_bodies, seed):
         assert np.abs(ws.M - ws.M.T).max() == 0.0
 
 
+def _gather_all_legal(a) -> np.ndarray:
+    """Composite flags that gather every subtree that may be (no body below its root hangs on
+    a node of a flexible parent), the largest first, whatever the cost."""
+    nb = a.parent.size
+    children = [[c for c in range(nb) if a.parent[c] == b] for b in range(nb)]
+
+    def below(b):
+        out = []
+        for c in children[b]:
+            out += [c] + below(c)
+        return out
+
+    flags = np.zeros(nb, dtype=np.int64)
+    todo = [b for b in range(nb) if a.parent[b] < 0]
+    while todo:
+        r = todo.pop()
+        if all(a.parent_node[c] < 0 for c in below(r)):
+            flags[below(r)] = 1
+            flags[r] = 2
+        else:
+            todo += children[r]
+    return flags
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_composite_inertia_of_random_flexible_trees_equals_body_by_body_sum(seed):
+    """Random trees of rigid and flexible bodies on every joint type (test_condensed_solve),
+    every subtree gathered that may be: most have gathered flexible bodies, with joint columns
+    and modes of their own, under rigid or flexible parents. M equals the body-by-body sum."""
+    from test_condensed_solve import random_flexible_tree
+
+    rng = np.random.default_rng(300 + seed)
+    cm = random_flexible_tree(rng, 3 + seed).compile(solver="dense")
+    flags = _gather_all_legal(cm.arrays)
+    gathered = _with_composite(cm, flags)
+    by_body = _with_composite(cm, np.zeros_like(flags))
+    q, v = random_state(rng, cm)
+    Ms = []
+    for c in (gathered, by_body):
+        ws = c.new_workspace()
+        evaluate(c, ws, 0.2, q, v, terms_only=True)
+        Ms.append(ws.M.copy())
+    assert _rel(Ms[0], Ms[1]) < 1e-12
+    assert np.abs(Ms[0] - Ms[0].T).max() == 0.0
+
+
 def test_composite_inertia_with_flexible_bodies_equals_body_by_body_sum():
     """The turbine gathers the gondola's subtree (shaft frames, hub, three flexible blades)
     and sums the tower and ground bodies one by one (a child hangs on the tower's top node):

@@ -11,9 +11,9 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
 - ``mass`` (nb,) [kg]; ``com`` (nb,3) mass centre in the body frame [m]; ``inertia_o`` (nb,3,3)
   inertia about the frame origin in body axes [kg·m²]
 - ``sup_ptr`` (nb+1,), ``sup_idx``: velocity indices that move body b are
-  ``sup_idx[sup_ptr[b]:sup_ptr[b+1]]`` (its ancestors' joints), sorted (a flexible body's own
-  modes, made after every other coordinate it depends on, are the last of them); ``own_ptr``,
-  ``own_idx`` likewise its own (its joint's and its modes')
+  ``sup_idx[sup_ptr[b]:sup_ptr[b+1]]`` (its ancestors' joints), sorted; ``own_ptr``,
+  ``own_idx`` likewise its own (its joint's, then its modes'), made after every coordinate
+  of its ancestors, so that they are the last of its support in the same order
 - ``composite`` (nb,): 1 for a body whose subtree's mass matrix is gathered in composite
   inertias (``mbs.core.kernels._composite_mass_matrix``; every body below it hangs from its
   parent's frame, not from a node of a flexible parent, and that is the cheaper way), 2 for

@@ -15,14 +15,6 @@ from .kernels_scratch import S33_BC, S33_DC, S33_T
 
 
 @hot(inline="always")
-def _jf(J, b, r, k, ev):
-    """Entry (r, k) of the extended Jacobian J_f = [J_b; rows selecting the modes of b]."""
-    if r < 6:
-        return J[b, r, k]
-    return 1.0 if k == ev + r - 6 else 0.0
-
-
-@hot(inline="always")
 def composite_mass_matrix(m, ws):
     """The entries of M owned by bodies whose subtree hangs from frames (``m.composite``),
     from composite inertias: the composite-rigid-body algorithm in this formulation.
@@ -37,48 +29,48 @@ def composite_mass_matrix(m, ws):
     against the O(N·d²) of the body-by-body sum, d the depth.
     """
     Ic, J, M, F = ws.Ic, ws.J, ws.M, ws.Fc
+    sup_idx = m.sup_idx
     for a in range(m.nb - 1, -1, -1):
         flag = m.composite[a]
         if flag == 0:
             continue
         ne = m.body_ne[a]
         ev = m.body_ev[a]
-        n6 = 6 + ne
         s0 = m.sup_ptr[a]
         s1 = m.sup_ptr[a + 1]
         o0 = m.own_ptr[a]
-        o1 = m.own_ptr[a + 1]
-        for ok in range(o0, o1):
-            k = m.own_idx[ok]
-            for r in range(n6):
-                acc = 0.0
-                for c in range(n6):
-                    acc += Ic[a, r, c] * _jf(J, a, c, k, ev)
-                F[r] = acc
-            for sj in range(s0, s1):
-                j = m.sup_idx[sj]
-                if j > k and _own_position(m, a, j) >= 0:
-                    continue  # a pair of own columns: filled once, from the smaller
-                acc = 0.0
-                for r in range(n6):
-                    acc += _jf(J, a, r, j, ev) * F[r]
+        # a's own columns are the last of its support, in the same order (ModelArrays)
+        s_own = s1 - (m.own_ptr[a + 1] - o0)
+        for sk in range(s_own, s1):
+            k = sup_idx[sk]
+            if ne > 0 and k >= ev:  # one of a's modes: J_f[:, k] selects a column of I_a
+                for r in range(6 + ne):
+                    F[r] = Ic[a, r, 6 + k - ev]
+            else:  # a joint column: no modal rows in J_f
+                j0, j1, j2 = J[a, 0, k], J[a, 1, k], J[a, 2, k]
+                j3, j4, j5 = J[a, 3, k], J[a, 4, k], J[a, 5, k]
+                for r in range(6 + ne):
+                    F[r] = (Ic[a, r, 0] * j0 + Ic[a, r, 1] * j1 + Ic[a, r, 2] * j2
+                            + Ic[a, r, 3] * j3 + Ic[a, r, 4] * j4 + Ic[a, r, 5] * j5)
+            for sj in range(s0, sk + 1):  # the support above a, and a's own up to k
+                j = sup_idx[sj]
+                acc = (J[a, 0, j] * F[0] + J[a, 1, j] * F[1] + J[a, 2, j] * F[2]
+                       + J[a, 3, j] * F[3] + J[a, 4, j] * F[4] + J[a, 5, j] * F[5])
+                if ne > 0 and j >= ev:
+                    acc += F[6 + j - ev]
                 M[k, j] = acc
                 M[j, k] = acc
         if flag == 2:
             # the subtree's share of its ancestors' block (their columns: frame rows only)
-            for si in range(s0, s1):
-                i = m.sup_idx[si]
-                if _own_position(m, a, i) >= 0:
-                    continue
+            for si in range(s0, s_own):
+                i = sup_idx[si]
                 for r in range(6):
                     acc = 0.0
                     for c in range(6):
                         acc += Ic[a, r, c] * J[a, c, i]
                     F[r] = acc
                 for sj in range(s0, si + 1):
-                    j = m.sup_idx[sj]
-                    if _own_position(m, a, j) >= 0:
-                        continue
+                    j = sup_idx[sj]
                     acc = 0.0
                     for r in range(6):
                         acc += J[a, r, j] * F[r]
@@ -87,15 +79,6 @@ def composite_mass_matrix(m, ws):
                         M[i, j] += acc
         else:
             _add_composite_to_parent(m, ws, a)
-
-
-@hot(inline="always")
-def _own_position(m, a, j):
-    """Index of column j in body a's own columns (``own_idx``), or −1."""
-    for o in range(m.own_ptr[a], m.own_ptr[a + 1]):
-        if m.own_idx[o] == j:
-            return o
-    return -1
 
 
 @hot(inline="always")
