@@ -212,8 +212,9 @@ def kinematics(m, ws, q, v):
             X[i, 1] = A[p, i, 2] * r0 - A[p, i, 0] * r2
             X[i, 2] = A[p, i, 0] * r1 - A[p, i, 1] * r0
         # Jacobian J_b = X_bp·J_p + joint columns; only the support columns are ever
-        # nonzero (the workspace starts at zero), so only they are cleared
-        for s_ in range(sup_ptr[b], sup_ptr[b + 1]):
+        # nonzero (the workspace starts at zero): the parent's are assigned below, the own
+        # ones (the last of the support, ModelArrays) cleared for the joint's and the nodes'
+        for s_ in range(sup_ptr[b + 1] - (m.own_ptr[b + 1] - m.own_ptr[b]), sup_ptr[b + 1]):
             k = sup_idx[s_]
             for row in range(6):
                 J[b, row, k] = 0.0

@@ -106,11 +106,20 @@ def piecewise_linear_integrals(
     return v, d
 
 
-@hot()
+@hot(inline="always")
 def prescribed_motion(m, i, t, out, user_motion):
-    """q, q̇, q̈ of prescribed coordinate ``i`` at time ``t`` into ``out[0:3]``."""
-    kind = m.presc_kind[i]
-    p = m.presc_par[i]
+    """q, q̇, q̈ of prescribed coordinate ``i`` at time ``t`` into ``out[0:3]``: the law of
+    :func:`motion_law`, handed the model's law arrays alone (a call copies every array it is
+    handed, and the model has eighty)."""
+    motion_law(m.presc_kind[i], m.presc_par[i], m.tab_t, m.tab_a, m.tab_v, m.tab_d,
+               m.tab_ptr[i], m.tab_ptr[i + 1], i, t, out, user_motion)
+
+
+@hot()
+def motion_law(kind, p, tab_t, tab_a, tab_v, tab_d, k0, k1, i, t, out, user_motion):
+    """q, q̇, q̈ at time ``t`` [s] into ``out[0:3]`` of the law ``kind`` (``LAW_*`` of
+    :mod:`mbs.base.codes`) with parameters ``p`` (``ModelArrays.presc_par`` row), for a sampled
+    law its table rows ``k0`` … ``k1`` − 1, for a user law ``user_motion(t, i, out)``."""
     if kind == LAW_CONSTANT:
         out[0] = p[0]
         out[1] = 0.0
@@ -164,10 +173,7 @@ def prescribed_motion(m, i, t, out, user_motion):
             out[1] = ws_
             out[2] = 0.0
     elif kind == LAW_TABLE:
-        k0 = m.tab_ptr[i]
-        k1 = m.tab_ptr[i + 1]
-        d, vel, acc = sample_motion(m.tab_t[k0:k1], m.tab_a[k0:k1], m.tab_v[k0:k1],
-                                    m.tab_d[k0:k1], t)
+        d, vel, acc = sample_motion(tab_t[k0:k1], tab_a[k0:k1], tab_v[k0:k1], tab_d[k0:k1], t)
         out[0] = d
         out[1] = vel
         out[2] = acc
