@@ -19,6 +19,7 @@ from mbs.flex.fem import beam_modes, tube_section
 from mbs.flex.flexible import (
     INVARIANT_FIELDS,
     WORK_SIZE,
+    add_applied_forces,
     add_elastic_force,
     add_gravity_force,
     add_node_force,
@@ -209,6 +210,12 @@ def test_kernels_match_the_references_up_to_32_modes(rng, ne):
         add_stiffening_force(body.packed, ne, a0, alpha, om, eta, f, WORK)
         assert not f[:6].any()
         assert rel_err(f[6:], -Kg @ eta) < tol
+        # the engine's one call for the three
+        f = np.zeros(6 + ne)
+        add_applied_forces(body.packed, ne, A, g, a0, alpha, om, eta, etad, f, WORK)
+        expected = reference_gravity_force(body, A, eta, g)
+        expected[6:] += -body.stiffness @ eta - body.damping @ etad - Kg @ eta
+        assert rel_err(f, expected) < tol
 
 
 def test_stiffening_weights_skip_only_what_adds_nothing(rng):

@@ -13,10 +13,8 @@ from numba.extending import overload
 
 from ..base.jit import hot
 from ..flex.flexible import (
-    add_elastic_force,
-    add_gravity_force,
+    add_applied_forces,
     add_modal_mass,
-    add_stiffening_force,
     flexible_body_terms,
 )
 from .kernels_composite import composite_mass_matrix
@@ -102,8 +100,6 @@ def _assemble_flexible(m, ws, b):
         ff[r] = 0.0
     for r in range(6):
         ff[r] = ws.f[b, r]
-    add_gravity_force(inv, ne, A, eta, m.gravity, ff, ws.fw)
-    add_elastic_force(inv, ne, eta, etad, ff)
     # frame acceleration for the stiffening: γ_b + J_b,P·q̈_P; a0 = Aᵀ(R̈ − g), α = ω̇
     fa = ws.fa  # rows FA_* (kernels_scratch)
     for r in range(3):
@@ -118,7 +114,8 @@ def _assemble_flexible(m, ws, b):
     for r in range(3):
         fa[FA_A0, r] = (A[0, r] * fa[FA_LIN, 0] + A[1, r] * fa[FA_LIN, 1]
                         + A[2, r] * fa[FA_LIN, 2])
-    add_stiffening_force(inv, ne, fa[FA_A0], fa[FA_ALPHA], om, eta, ff, ws.fw)
+    # gravity, −K_e·η − D_e·η̇ and −K_g·η
+    add_applied_forces(inv, ne, A, m.gravity, fa[FA_A0], fa[FA_ALPHA], om, eta, etad, ff, ws.fw)
     if m.ld_ptr[b + 1] > m.ld_ptr[b]:
         _add_carried_load_stiffening(m, ws, b, eta, ff)
     for r in range(n6):

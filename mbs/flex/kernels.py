@@ -95,7 +95,8 @@ size ``6 + ne`` (rows ``[Ṙ; ω; η̇]``). The ones on the engine's hot path
 - :func:`flexible_body_terms` — ``M_b`` and ``h_b`` in one pass; :func:`add_modal_mass` — its
   constant block ``Me`` into an engine's M;
   :func:`flexible_mass_matrix`, :func:`flexible_quadratic_velocity` — one of them.
-- :func:`add_gravity_force` — ``Σ L_kᵀ m_k g``; :func:`add_elastic_force` — ``−K_e η − D_e η̇``.
+- :func:`add_gravity_force` — ``Σ L_kᵀ m_k g``; :func:`add_elastic_force` — ``−K_e η − D_e η̇``;
+  :func:`add_applied_forces` — these two and :func:`add_stiffening_force` in one call.
 - :func:`stiffening_matrix` — ``K_g(a0, ω̇, ω)``; :func:`add_stiffening_force` — ``−K_g η``;
   :func:`stiffening_coupling` — the acceleration part of ``K_g η`` as a matrix on ``[R̈; ω̇]``.
 - :func:`node_point` — position, velocity, ``L_k``, ``G_k``, ``L̇_k w``, elastic rotation
@@ -118,6 +119,7 @@ __all__ = [
     "INVARIANT_FIELDS",
     "WORK_SIZE",
     "Invariants",
+    "add_applied_forces",
     "add_elastic_force",
     "add_gravity_force",
     "add_modal_mass",
@@ -406,8 +408,8 @@ def flexible_quadratic_velocity(inv, ne, A, omega, eta, etad, hb):
                         False, True)
 
 
-@hot()
-def add_gravity_force(inv, ne, A, eta, g, f, work):
+@hot(inline="always")
+def _gravity_force(inv, ne, A, eta, g, f, work):
     """Add gravity's generalized force ``Σ_k L_kᵀ m_k g`` (world ``g`` [m/s²]) into ``f``:
     ``[m g; S(η) × (Aᵀg); C1ᵀ Aᵀg]`` with ``S(η) = c0 + C1 η`` (``work``: scratch)."""
     mass, c0, C1, Ct, X, P0, P1, P2s, Jr, JPsi, Me = _views(inv, ne)
@@ -428,14 +430,26 @@ def add_gravity_force(inv, ne, A, eta, g, f, work):
         f[6 + i] += C1[0, i] * gb[0] + C1[1, i] * gb[1] + C1[2, i] * gb[2]
 
 
-@hot(fastmath=REASSOCIATE)
-def add_elastic_force(inv, ne, eta, etad, f):
+@hot()
+def add_gravity_force(inv, ne, A, eta, g, f, work):
+    """Add gravity's generalized force into ``f`` (:func:`_gravity_force`)."""
+    _gravity_force(inv, ne, A, eta, g, f, work)
+
+
+@hot(inline="always")
+def _elastic_force(inv, ne, eta, etad, f):
     """Add the elastic and damping force ``−K_e η − D_e η̇`` into the modal rows ``f[6:]``."""
     o = _offsets(ne)
     K = flat_view(inv, o[11], (ne, ne))
     D = flat_view(inv, o[12], (ne, ne))
     for i in range(ne):
         f[6 + i] -= dot(K[i], eta, ne) + dot(D[i], etad, ne)
+
+
+@hot(fastmath=REASSOCIATE)
+def add_elastic_force(inv, ne, eta, etad, f):
+    """Add ``−K_e η − D_e η̇`` into ``f[6:]`` (:func:`_elastic_force`)."""
+    _elastic_force(inv, ne, eta, etad, f)
 
 
 @hot(inline="always")
@@ -463,8 +477,8 @@ def stiffening_matrix(inv, ne, a0, alpha, omega, Kg):
             Kg[p, q] = acc
 
 
-@hot(fastmath=REASSOCIATE)
-def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
+@hot(inline="always")
+def _stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
     """Add the geometric-stiffening force ``−K_g(a0, ω̇, ω)·η`` into the modal rows ``f[6:]``
     (arguments as :func:`stiffening_matrix`; ``work``: scratch).
 
@@ -488,6 +502,23 @@ def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
             continue
         for p in range(ne):
             f[6 + p] -= ct * dot(K[t, p], eta, ne)
+
+
+@hot(fastmath=REASSOCIATE)
+def add_stiffening_force(inv, ne, a0, alpha, omega, eta, f, work):
+    """Add ``−K_g(a0, ω̇, ω)·η`` into ``f[6:]`` (:func:`_stiffening_force`)."""
+    _stiffening_force(inv, ne, a0, alpha, omega, eta, f, work)
+
+
+@hot(fastmath=REASSOCIATE)
+def add_applied_forces(inv, ne, A, g, a0, alpha, omega, eta, etad, f, work):
+    """Gravity, the elastic and damping force and the geometric stiffening into ``f`` in one
+    call (:func:`add_gravity_force`, :func:`add_elastic_force`, :func:`add_stiffening_force`
+    with the same arguments): the engine's per-body call, three calls' worth of arguments
+    handed over once."""
+    _gravity_force(inv, ne, A, eta, g, f, work)
+    _elastic_force(inv, ne, eta, etad, f)
+    _stiffening_force(inv, ne, a0, alpha, omega, eta, f, work)
 
 
 @njit(cache=True)
