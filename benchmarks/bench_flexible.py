@@ -7,6 +7,11 @@ in one process: each figure is the wall time of a fixed-step RK4 run divided by 
 (after JIT warm-up), the best of ``repeat`` rounds that each run every row once, in turn. The
 ratio of 32 to 8 modes is printed per node count.
 
+Then a wide tree: a hub with 4, 8 and 16 flexible spokes of 4 modes, each carrying a tip mass
+(so that no spoke is a leaf whose modes the solve condenses), its M_FF factored by Cholesky
+(``solver="condensed"``) and along the tree (``solver="tree"``, what ``"auto"`` takes here),
+side by side in the same way.
+
     python -m benchmarks.bench_flexible
 """
 
@@ -45,6 +50,38 @@ def floating_model(n_nodes: int, ne: int) -> mbs.CompiledModel:
     return m.compile()
 
 
+def spokes_model(n_spokes: int, ne: int) -> mbs.Model:
+    """A hub on a revolute joint about z with ``n_spokes`` flexible beams of ``ne`` modes
+    (:func:`body`, 10 nodes, 10 m) around it, each with a 20 kg tip mass fixed on its last
+    node."""
+    m = mbs.Model("spokes")
+    m.add_body("hub", mass=500.0, inertia=(50.0, 50.0, 80.0),
+               joint=mbs.Revolute(axis=(0, 0, 1), qd0=1.0))
+    for k in range(n_spokes):
+        c, s = np.cos(2 * np.pi * k / n_spokes), np.sin(2 * np.pi * k / n_spokes)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        m.add_flexible_body(f"spoke{k}", body(10, ne, seed=k), parent="hub",
+                            at=(0.5 * c, 0.5 * s, 0.0), orientation=rot, joint=mbs.Fixed())
+        m.add_body(f"tip{k}", mass=20.0, inertia=(0.1, 0.1, 0.1), parent=f"spoke{k}", node=9,
+                   joint=mbs.Fixed())
+    return m
+
+
+def spokes_rows(repeat: int = 15) -> list[dict]:
+    """One timed row per (spokes, solver) with 4 modes a spoke."""
+    out = []
+    for n in (4, 8, 16):
+        model = spokes_model(n, 4)
+        for solver in ("condensed", "tree"):
+            run = _runner(model.compile(solver=solver))
+            out.append({"spokes": n, "free coordinates": 1 + 4 * n, "solver": solver,
+                        "run": run, "evaluations": run().nfev})
+    time_rows(out, repeat)
+    for r in out:
+        r["µs per evaluation"] = r["wall [s]"] / r["evaluations"] * 1e6
+    return out
+
+
 def _runner(cm: mbs.CompiledModel):
     """A call that runs the fixed-step RK4 simulation of ``cm`` and returns its Result."""
     def run() -> mbs.Result:
@@ -78,6 +115,11 @@ def main(repeat: int = 15) -> list[dict]:
     print(table(result, ["nodes", "modes", "µs per evaluation", "evaluations"]))
     print("32 modes / 8 modes: " + ", ".join(f"{v:.2f} ({n} nodes)"
                                              for n, v in ratios(result).items()))
+    spokes = spokes_rows(repeat)
+    print("hub with flexible spokes of 4 modes, each with a tip mass: M_FF by Cholesky "
+          "(condensed) or along the tree")
+    print(table(spokes, ["spokes", "free coordinates", "solver", "µs per evaluation",
+                         "evaluations"]))
     return result
 
 

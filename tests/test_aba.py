@@ -120,7 +120,7 @@ def test_solver_selection():
     assert chain.compile().arrays.tree_solver == 1
     assert chain.compile(solver="dense").arrays.tree_solver is None
     with pytest.raises(ModelError, match=r"solver must be one of \['auto', 'dense', 'aba', "
-                                         r"'condensed'\], got 'fast'"):
+                                         r"'condensed', 'tree'\], got 'fast'"):
         chain.compile(solver="fast")
     from mbs.models import wind_turbine as wt
 

@@ -73,6 +73,28 @@ def _rel(a, b):
     return np.abs(a - b).max() / max(np.abs(b).max(), 1e-300)
 
 
+def _assert_equal_to_dense_and_numpy(dense, other, rng) -> np.ndarray:
+    """At a random state (modes scaled to 0.1): ``other``'s q̈ and reactions equal those of
+    ``dense`` (the Cholesky of all of M_FF) and numpy's solve of Eq. 13 with dense's M, B and
+    S, to 1e-12 relative. Returns that M."""
+    a = dense.arrays
+    fv, pv = a.free_v, a.presc_v
+    q, v = random_state(rng, dense)
+    q[[dense.q_index(n) for n in dense.q_names if ".mode" in n]] *= 0.1
+    out = []
+    for cm in (dense, other):
+        ws = cm.new_workspace()
+        assert evaluate(cm, ws, 0.3, q, v) == 0
+        out.append((ws.qdd.copy(), ws.reaction.copy(), ws.M.copy(), ws.B.copy(), ws.S.copy()))
+    (qd, rd, M, B, S), (qo, ro, *_) = out
+    rhs = S[fv] - B[fv] - M[np.ix_(fv, pv)] @ qd[pv]  # Eq. 13
+    assert _rel(qo, qd) < 1e-12
+    assert _rel(qo[fv], np.linalg.solve(M[np.ix_(fv, fv)], rhs)) < 1e-12
+    if pv.size:
+        assert _rel(ro, rd) < 1e-12
+    return M
+
+
 @pytest.mark.parametrize("seed", range(12))
 def test_condensed_solve_equals_the_full_factorization_and_numpy(seed):
     rng = np.random.default_rng(100 + seed)
@@ -84,22 +106,8 @@ def test_condensed_solve_equals_the_full_factorization_and_numpy(seed):
     leaves = [b for b in range(a.nb) if a.body_ne[b] > 0 and b not in a.parent
               and not set(range(a.body_ev[b], a.body_ev[b] + a.body_ne[b])) & set(a.presc_v)]
     assert list(a.cd_body) == leaves  # every flexible leaf with free modes, and only those
-    fv, pv = a.free_v, a.presc_v
     for _ in range(3):
-        q, v = random_state(rng, condensed)
-        q[[condensed.q_index(n) for n in condensed.q_names if ".mode" in n]] *= 0.1
-        out = []
-        for cm in (dense, condensed):
-            ws = cm.new_workspace()
-            assert evaluate(cm, ws, 0.3, q, v) == 0
-            out.append((ws.qdd.copy(), ws.reaction.copy(), ws.M.copy(), ws.B.copy(),
-                        ws.S.copy()))
-        (qd, rd, M, B, S), (qc, rc, *_) = out
-        rhs = S[fv] - B[fv] - M[np.ix_(fv, pv)] @ qd[pv]  # Eq. 13
-        assert _rel(qc, qd) < 1e-12
-        assert _rel(qc[fv], np.linalg.solve(M[np.ix_(fv, fv)], rhs)) < 1e-12
-        if pv.size:
-            assert _rel(rc, rd) < 1e-12
+        _assert_equal_to_dense_and_numpy(dense, condensed, rng)
 
 
 def test_condensed_flexible_body_conserves_energy():
@@ -123,3 +131,45 @@ def test_condensed_flexible_body_conserves_energy():
     e = np.array([mechanical_energy(cm, q, v)["total"] for q, v in zip(r.q, r.qd)])
     assert np.abs(e - e[0]).max() / abs(e[0]) < 1e-7
     assert np.ptp(r.coord("blob.mode1")) > 1e-4
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_tree_factorization_equals_the_full_factorization_and_numpy(seed):
+    """solver="tree": the condensed solve with the rest of M_FF factored along the tree of
+    the coordinates (M = Lᵀ·L from the leaves up, no fill-in): q̈ and the reactions of the
+    random trees equal the plain Cholesky of all of M_FF and numpy's solve of Eq. 13, and M_FF
+    has no entry between two free coordinates of which neither is an ancestor of the other in
+    the tree the solve uses."""
+    rng = np.random.default_rng(100 + seed)
+    model = random_flexible_tree(rng, 1 + seed)
+    dense = model.compile(solver="dense")
+    tree = model.compile(solver="tree")
+    a = tree.arrays
+    assert a.red_parent.size == a.red_v.size and (a.red_parent < np.arange(a.red_v.size)).all()
+    ancestors = [set() for _ in range(a.red_v.size)]
+    for k, p in enumerate(a.red_parent):
+        if p >= 0:
+            ancestors[k] = ancestors[p] | {p}
+    for _ in range(3):
+        M = _assert_equal_to_dense_and_numpy(dense, tree, rng)
+        for k in range(a.red_v.size):
+            for c in range(k):
+                if c not in ancestors[k]:
+                    assert M[a.red_v[k], a.red_v[c]] == 0.0
+
+
+def test_auto_factors_along_the_tree_where_that_is_cheaper():
+    """solver="auto" factors a hub with 8 flexible spokes of 4 modes along the tree (160
+    multiply–adds against the Cholesky's ~6000), and not a chain: the turbine after its blades
+    are condensed (the tower's modes, the shaft and the rotor, one path); "condensed" never."""
+    from benchmarks.bench_flexible import spokes_model
+    from mbs.core.condensed import tree_factor_cost
+    from mbs.models import wind_turbine as wt
+
+    spokes = spokes_model(8, 4).compile()
+    a = spokes.arrays
+    assert a.cd_body.size == 0 and a.red_v.size == 33 and a.red_parent.size == 33
+    assert tree_factor_cost(a.red_parent) == 8 * (1 + 3 + 6 + 10)
+    turbine = wt.compiled({}, "earthquake")
+    assert turbine.arrays.cd_body.size == 3 and turbine.arrays.red_parent.size == 0
+    assert spokes_model(8, 4).compile(solver="condensed").arrays.red_parent.size == 0

@@ -50,7 +50,9 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
   free coordinates that are no condensed mode; ``cd_body`` the condensed bodies (leaves whose
   modes are all free), ``cd_lptr`` into ``cd_linv`` their ``L_e⁻¹`` (``Me = L_e·L_eᵀ``, ne × ne
   row-major), ``cd_sup_ptr`` into ``cd_sup`` the positions in ``red_v`` of the coordinates that
-  move them, ``cd_xptr`` each body's offset in the scratch ``Workspace.cd_x``
+  move them, ``cd_xptr`` each body's offset in the scratch ``Workspace.cd_x``; ``red_parent``
+  the position in ``red_v`` of each one's nearest ancestor coordinate (−1 at a root) when the
+  rest of M_FF is factored along the tree, empty when by Cholesky
 """
 
 from __future__ import annotations
@@ -79,14 +81,21 @@ MAX_BODIES = 10_000
 #: M_FF (Eq. 13); ``"aba"`` runs the articulated-body algorithm, O(N), rigid trees only;
 #: ``"auto"`` takes the ABA for a rigid model of at least :data:`ABA_MIN_NV` velocity
 #: coordinates, the dense path otherwise. On the dense path ``"auto"`` also condenses the
-#: modes of flexible leaves (:data:`CONDENSED`); ``"dense"`` factors all of M_FF as it is, the
-#: cross-check of both.
-SOLVERS = ("auto", "dense", "aba", "condensed")
+#: modes of flexible leaves (:data:`CONDENSED`) and factors the rest along the tree where that
+#: is cheaper (:data:`TREE`); ``"dense"`` factors all of M_FF as it is by Cholesky, the
+#: cross-check of them all.
+SOLVERS = ("auto", "dense", "aba", "condensed", "tree")
 #: The dense path with the modal coordinates of every flexible body that is a leaf of the tree
 #: (nothing hangs from it) and has all its modes free eliminated first, with its modal mass
 #: factored at compile time (``mbs.core.kernels_solve``): the same accelerations, without the
 #: cubic cost of the modes in the factorization. ``"auto"`` takes it for flexible models.
 CONDENSED = "condensed"
+#: The condensed dense path with the rest of M_FF factored along the tree of the coordinates,
+#: M = Lᵀ·L without fill-in (Featherstone's sparse factorization; ``mbs.core.kernels_solve``):
+#: flexible bodies and prescribed coordinates included, its cost Σ d²/2 over the coordinates
+#: (d a coordinate's ancestors) instead of n³/6. ``"auto"`` takes it where that costs less than
+#: half the Cholesky (``mbs.core.condensed.TREE_SHARE``): wide trees, not chains.
+TREE = "tree"
 #: The fewest velocity coordinates for which ``solver="auto"`` takes the articulated-body
 #: algorithm. On the chain of ``python -m benchmarks.bench_chain`` the ABA costs 0.86, 0.84,
 #: 0.59 and 0.46 times the dense path at 2, 4, 8 and 16 links: from 8 on it saves 40 % or
@@ -167,6 +176,7 @@ class ModelArrays(NamedTuple):
     armature: np.ndarray
     presc_slot: np.ndarray
     red_v: np.ndarray
+    red_parent: np.ndarray
     cd_body: np.ndarray
     cd_lptr: np.ndarray
     cd_linv: np.ndarray
@@ -394,10 +404,11 @@ def compile_model(model, *, max_bodies: int | None = None, solver: str = "auto",
     More than ``max_bodies`` bodies (default :data:`MAX_BODIES`) raise ModelError before any
     array is made. ``solver`` (one of :data:`SOLVERS`) chooses how the accelerations are
     solved for: ``"aba"`` (the articulated-body algorithm, O(N); rigid models only),
-    ``"dense"`` (M_FF factored, Eq. 13), ``"condensed"`` (M_FF factored after the modes of
-    flexible leaves are eliminated, :data:`CONDENSED`) or ``"auto"`` (the ABA for a rigid model
-    with at least :data:`ABA_MIN_NV` velocity coordinates, else ``"condensed"``, which is
-    ``"dense"`` for a model without flexible leaves).
+    ``"dense"`` (M_FF factored by Cholesky, Eq. 13), ``"condensed"`` (M_FF factored after the
+    modes of flexible leaves are eliminated, :data:`CONDENSED`), ``"tree"`` (condensed, the
+    rest factored along the tree of the coordinates, :data:`TREE`) or ``"auto"`` (the ABA for
+    a rigid model with at least :data:`ABA_MIN_NV` velocity coordinates, else condensed with
+    the tree factorization where it costs less than half the Cholesky).
 
     A moving base recorded on ``model`` (``mbs.excitation.ground.add_ground_motion``) is
     inserted here, between the world and what hangs from it (:func:`mbs.core.base_motion.mounted`);
@@ -642,9 +653,10 @@ def compile_model(model, *, max_bodies: int | None = None, solver: str = "auto",
         ne_max=int(body_ne.max()) if nb else 0,
         **_carried_loads(order, bodies, parent, parent_node, com),
         armature=armature, presc_slot=presc_slot,
-        **condensed_solve_arrays(solver in ("auto", CONDENSED), parent, body_ne, body_ev,
-                                 presc["free_v"], presc["presc_v"], sup_ptr, sup_idx,
-                                 [bodies[name].flex for name in order]),
+        **condensed_solve_arrays(solver in ("auto", CONDENSED, TREE),
+                                 {"auto": None, TREE: True}.get(solver, False), parent,
+                                 body_ne, body_ev, presc["free_v"], presc["presc_v"], sup_ptr,
+                                 sup_idx, [bodies[name].flex for name in order]),
         flexible=1 if flexible else None,
         tree_solver=1 if aba else None,
     )
@@ -763,5 +775,5 @@ def _check_mass_matrix(cm: CompiledModel) -> None:
             )
 
 
-__all__ = ["ABA_MIN_NV", "CONDENSED", "SOLVERS", "CompiledModel", "ModelArrays", "Workspace",
-           "array_layout", "compile_model", "recompile"]
+__all__ = ["ABA_MIN_NV", "CONDENSED", "SOLVERS", "TREE", "CompiledModel", "ModelArrays",
+           "Workspace", "array_layout", "compile_model", "recompile"]

@@ -263,6 +263,6 @@ class Model:
     def compile(self, solver: str = "auto"):
         """Check the model and build its :class:`~mbs.core.compiled.CompiledModel`.
 
-        ``solver``: ``"auto"`` (default), ``"dense"``, ``"condensed"`` or ``"aba"``, how its
-        accelerations are solved for (:func:`~mbs.core.compiled.compile_model`)."""
+        ``solver``: ``"auto"`` (default), ``"dense"``, ``"condensed"``, ``"tree"`` or ``"aba"``,
+        how its accelerations are solved for (:func:`~mbs.core.compiled.compile_model`)."""
         return compile_model(self, solver=solver)
