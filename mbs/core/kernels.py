@@ -141,7 +141,7 @@ def state_derivative(m, ws, t, y, dy, user_force, user_motion):
     return status
 
 
-@hot(inline="always")
+@hot()
 def project_state(m, y, t, ws, user_motion):
     """After a step: prescribed coordinates exactly on their laws, quaternions of unit norm."""
     for i in range(m.presc_v.size):
