@@ -122,16 +122,29 @@ def test_rhs_equals_generic_and_reference_with_ground_motion(law):
 
 
 def _specialised_run(cm, method, **kw):
+    """The specialised run against the generic one. With fixed steps they agree to 1e-10. An
+    adaptive run takes the generic run's steps only as far as round-off lets it: the two
+    right-hand sides agree to ~1e-15 (the tests above hold them to 1e-12), and the step control,
+    carried across the whole run, can turn such a difference into one more or one fewer
+    rejected trial, after which each run takes its own steps; so their trial steps agree to
+    one and their samples to the accuracy both were asked for, 10·rtol (1.5e-8 seen at rtol
+    1e-8; what a wrong term would leave is far above it)."""
     generic = mbs.simulate(cm, 1.0, method=method, dt_out=0.05, progress=False, **kw)
     fast = mbs.simulate(cm, 1.0, method=method, dt_out=0.05, progress=False, specialise=True,
                         **kw)
     assert fast.meta["specialised"] and not generic.meta["specialised"]
     assert fast.success and generic.success
-    assert fast.nsteps == generic.nsteps and fast.nfev == generic.nfev
+    if method == "rk4":
+        assert fast.nsteps == generic.nsteps and fast.nfev == generic.nfev
+        tol = 1e-10
+    else:
+        assert abs(fast.nsteps - generic.nsteps) <= 1
+        assert abs(fast.nfev - generic.nfev) <= 16  # one trial step's stages
+        tol = 10.0 * kw["rtol"]
     for a, b in ((fast.q, generic.q), (fast.qd, generic.qd), (fast.qdd, generic.qdd),
                  (fast.reactions, generic.reactions)):
         if b.size:
-            assert _rel(a, b) < 1e-10
+            assert _rel(a, b) < tol
 
 
 @pytest.mark.parametrize("method", ["dopri5", "dop853", "rk4"])
@@ -239,8 +252,10 @@ def test_mbs_run_specialise_equals_the_generic_run(tmp_path):
 
     fast, generic = run("--specialise"), run()
     assert fast.meta["specialised"] and not generic.meta["specialised"]
-    assert fast.nsteps == generic.nsteps
-    assert _rel(fast.q, generic.q) < 1e-10 and _rel(fast.reactions, generic.reactions) < 1e-10
+    # equal to the accuracy both were asked for (see _specialised_run)
+    tol = 10.0 * generic.meta["rtol"]
+    assert abs(fast.nsteps - generic.nsteps) <= 1
+    assert _rel(fast.q, generic.q) < tol and _rel(fast.reactions, generic.reactions) < tol
     help_text = subprocess.run([sys.executable, "-m", "mbs", "run", "--help"],
                                capture_output=True, text=True, timeout=600).stdout
     assert "--specialise" in help_text

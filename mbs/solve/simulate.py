@@ -286,7 +286,9 @@ def simulate(
     model's specialised right-hand side (:mod:`mbs.core.specialise`: straight-line code
     generated for the model's structure, its numbers read from an array) in place of the
     generic kernels; the samples' accelerations and reactions still come from the generic
-    ones, and the steps are those of the generic path to round-off. The trade-off: the
+    ones, and the steps are those of the generic path as far as round-off lets them (a
+    borderline trial step can go the other way, and the runs then agree to their tolerance,
+    not bit for bit). The trade-off: the
     rotor_column run-up with dop853 costs what the hand-coded Eq. 3 costs in the same loop
     (within 1.2×; 15–20× less than the generic path per evaluation at tight tolerances,
     ``python -m benchmarks.bench_specialise``), but the generated function is compiled once per
