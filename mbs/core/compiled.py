@@ -15,9 +15,9 @@ fills :class:`ModelArrays`. Fields (nb bodies, nq positions, nv velocities):
   ``own_idx`` likewise its own (its joint's, then its modes'), made after every coordinate
   of its ancestors, so that they are the last of its support in the same order
 - ``composite`` (nb,): 1 for a body whose subtree's mass matrix is gathered in composite
-  inertias (``mbs.core.kernels._composite_mass_matrix``; every body below it hangs from its
-  parent's frame, not from a node of a flexible parent, and that is the cheaper way), 2 for
-  the root of such a subtree, 0 otherwise
+  inertias (``mbs.core.kernels_composite.composite_mass_matrix``; every body below it hangs
+  from its parent's frame, not from a node of a flexible parent, and that is the cheaper way),
+  2 for the root of such a subtree, 0 otherwise
 - ``gravity`` (3,) [m/s²]
 - ``pt_body`` (npt,), ``pt_pos`` (npt,3): named points
 - spring–dampers ``sd_a``, ``sd_b`` (point indices), ``sd_k``, ``sd_d``, ``sd_rest`` (ns,3),

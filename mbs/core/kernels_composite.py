@@ -119,7 +119,7 @@ def _add_composite_to_parent(m, ws, a):
 def composite_flags(parent: np.ndarray, parent_node: np.ndarray, sup_ptr: np.ndarray,
                      own_ptr: np.ndarray, body_ne: np.ndarray) -> np.ndarray:
     """``ModelArrays.composite``: which subtrees gather their mass matrix in composite
-    inertias (``mbs.core.kernels._composite_mass_matrix``): 1, or 2 for the subtree's root, else 0.
+    inertias (:func:`composite_mass_matrix`): 1, or 2 for the subtree's root, else 0.
 
     A subtree can when every body in it below its root hangs from its parent's frame (none
     from a node of a flexible body); it does when that costs fewer multiply-adds than the
